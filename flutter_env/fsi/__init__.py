@@ -1,0 +1,7 @@
+"""The fluid-structure model of paper §5–6: elastic segment(s) on the airfoil,
+Cauchy–Lagrange load, leapfrog integration, lift history."""
+
+from .config import ConfigError, FlutterConfig
+from .model import FlutterModel, ModelState, SimulationError, Trajectory
+
+__all__ = ["ConfigError", "FlutterConfig", "FlutterModel", "ModelState", "SimulationError", "Trajectory"]

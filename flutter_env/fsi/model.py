@@ -1,0 +1,464 @@
+"""The elastic airfoil segment of paper §5–6: rod tension, the Cauchy–Lagrange
+load, the leapfrog integrator (eqs. 17–22) and the lift history (eqs. 25–26),
+as fixed by DESIGN.md ("paper" model, points 1–8).
+
+Time stepping. The state at t_n holds ξ_n, the half-step velocity
+v_{n-1/2} = (ξ_n - ξ_{n-1}) / Δt (0 at t = 0) and the flow about the geometry
+of ξ_n. One :meth:`FlutterModel.step` computes the force F_n, advances
+v_{n+1/2} = v_{n-1/2} + Δt F_n / m (v_{1/2} = v_0 + Δt/2 · F_0/m, eq. 22),
+ξ_{n+1} = ξ_n + Δt v_{n+1/2} (eq. 17), and re-solves the flow; dφ/dt is the
+backward difference (φ_{n+1} - φ_n) / Δt. A damping control -c·v enters at
+the time centre, v_n = (v_{n-1/2} + v_{n+1/2}) / 2, which keeps the scheme
+second order and unconditionally stable in c.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..aero.panel import outward_node_normals
+from .config import FlutterConfig
+from .engines import make_engine, principal_value_speed
+
+__all__ = ["FlutterModel", "Trajectory", "ModelState", "SimulationError"]
+
+
+class SimulationError(RuntimeError):
+    """A run that cannot go on: a point collapsed onto a neighbour, left the
+    contour's neighbourhood, or the state turned non-finite."""
+
+
+@dataclass
+class ModelState:
+    """Everything that determines the future of a run (copyable, picklable)."""
+
+    t: float
+    n: int
+    xi: np.ndarray  # (k,) complex positions
+    v_half: np.ndarray  # (k,) complex, v_{n-1/2}
+    gamma: np.ndarray  # (n+1,)
+    phi_points: np.ndarray  # (k,)
+    dphi_dt_points: np.ndarray  # (k,)
+    phi_nodes: np.ndarray | None  # (n+1,)
+    dphi_dt_nodes: np.ndarray | None
+    lift: float
+
+    def copy(self) -> ModelState:
+        return copy.deepcopy(self)
+
+
+@dataclass
+class Trajectory:
+    """A recorded run. Arrays have one row per recorded time.
+
+    t : (T,) times; xi, v : (T, k) complex positions and half-step velocities
+    v(t - Δt/2); phi, dphi_dt : (T, k) φ and dφ/dt at the points; lift : (T,)
+    L(t) (NaN-free: omitted runs raise). ``status`` is "ok" or "failed", with
+    ``message`` saying why a failed run stopped.
+    """
+
+    t: np.ndarray
+    xi: np.ndarray
+    v: np.ndarray
+    phi: np.ndarray
+    dphi_dt: np.ndarray
+    lift: np.ndarray
+    xi_star: np.ndarray
+    status: str = "ok"
+    message: str = ""
+
+    @property
+    def displacement(self) -> np.ndarray:
+        """ξ - ξ*, (T, k) complex."""
+        return self.xi - self.xi_star
+
+    def __len__(self) -> int:
+        return self.t.size
+
+
+class FlutterModel:
+    """The flutter model: one or more moving points on an airfoil in a flow.
+
+    Parameters
+    ----------
+    config : FlutterConfig
+    compute_lift : bool
+        Evaluate φ at every node each step for L(t) (costs one potential
+        evaluation per node); off, ``lift`` is NaN-free but not computed (0).
+    """
+
+    def __init__(self, config: FlutterConfig | None = None, compute_lift: bool = True, **overrides):
+        if config is None:
+            config = FlutterConfig(**overrides)
+        elif overrides:
+            config = config.replace(**overrides)
+        self.config = config
+        self.compute_lift = bool(compute_lift)
+        self.engine = make_engine(config)
+        af = config.airfoil
+        self.base_nodes = af.nodes.copy()
+        self.moving = np.asarray(config.moving_indices)
+        self.xi_star = self.base_nodes[self.moving].copy()
+        self.k = self.moving.size
+        i = config.half_width
+        self._lo = self.base_nodes[self.moving - i]
+        self._hi = self.base_nodes[self.moving + i]
+        self._rest = config.rest_lengths  # (k, 2)
+        self._bound = config.displacement_bound
+        nout = outward_node_normals(self.base_nodes)
+        self._undeformed_inward = -nout[self.moving]
+        self._f_inf = 0.5 * config.U_inf**2 + config.p_inf / config.rho
+        self._steady = None
+        self.state: ModelState | None = None
+        self.reset()
+
+    # -- geometry -------------------------------------------------------------
+
+    def nodes_for(self, xi: np.ndarray) -> np.ndarray:
+        """The contour with the moving points at ξ (rods straight for i > 1)."""
+        z = self.base_nodes.copy()
+        i = self.config.half_width
+        for p, d in enumerate(self.moving):
+            x = xi[p]
+            z[d] = x
+            if i > 1:
+                f = np.arange(1, i) / i
+                z[d - i + 1 : d] = self._lo[p] + (x - self._lo[p]) * f
+                z[d + 1 : d + i] = x + (self._hi[p] - x) * f
+        return z
+
+    def _segment_geometry(self, nodes):
+        """Inward normal n_in and force length ℓ at each moving point."""
+        d = self.moving
+        a = nodes[d] - nodes[d - 1]
+        b = nodes[d + 1] - nodes[d]
+        la, lb = np.abs(a), np.abs(b)
+        cfg = self.config
+        if cfg.normal == "bisector":
+            s = -1j * (a / la + b / lb)  # sum of the two panels' inward normals
+            n_in = s / np.abs(s)
+        elif cfg.normal == "chord":
+            c = self._hi - self._lo
+            n_in = -1j * c / np.abs(c)
+        else:
+            n_in = self._undeformed_inward
+        if cfg.force_scale == "tributary":
+            ell = 0.5 * (la + lb)
+        elif cfg.force_scale == "c3_chord2":
+            ell = np.full(self.k, 8.0)
+        else:
+            ell = np.full(self.k, 1.0)
+        return n_in, ell
+
+    # -- forces ---------------------------------------------------------------
+
+    def rod_force(self, xi: np.ndarray) -> np.ndarray:
+        """T_res (§5.2): Σ_j E (|z_j - ξ| / |z_j - ξ*| - 1) (z_j - ξ)/|z_j - ξ|."""
+        E = self.config.E
+        out = np.zeros(self.k, dtype=complex)
+        for j, zj in enumerate((self._lo, self._hi)):
+            d = zj - xi
+            r = np.abs(d)
+            out += E * (r / self._rest[:, j] - 1.0) * d / r
+        return out
+
+    def rod_energy(self, xi: np.ndarray) -> float:
+        """Elastic energy Σ (E ℓ0 / 2) ε² whose negative gradient is :meth:`rod_force`."""
+        E = self.config.E
+        tot = 0.0
+        for j, zj in enumerate((self._lo, self._hi)):
+            eps = np.abs(zj - xi) / self._rest[:, j] - 1.0
+            tot += float(np.sum(0.5 * E * self._rest[:, j] * eps**2))
+        return tot
+
+    def pressure(self, nodes, gamma, dphi_dt_points, v_half) -> np.ndarray:
+        """Pressure at each moving point (DESIGN.md point 3, or "bernoulli")."""
+        cfg = self.config
+        if cfg.speed == "gamma":
+            speed = np.abs(gamma[self.moving])
+        else:
+            speed = principal_value_speed(nodes, gamma, cfg.U_inf, cfg.alpha, self.moving)
+        if cfg.pressure == "paper":
+            return cfg.rho * (0.5 * speed**2 - cfg.dphi_sign * dphi_dt_points + self._f_inf)
+        # bernoulli: ∂φ/∂t = dφ/dt - v·∇φ, ∇φ the surface velocity at the node
+        tangent = -1j * outward_node_normals(nodes)[self.moving]
+        grad_phi = gamma[self.moving] * tangent
+        v_dot_grad = (np.conj(v_half) * grad_phi).real
+        dphi_partial = dphi_dt_points - v_dot_grad
+        return cfg.p_inf + cfg.rho * (0.5 * cfg.U_inf**2 - 0.5 * speed**2 - cfg.dphi_sign * dphi_partial)
+
+    def aero_force(self, nodes, gamma, dphi_dt_points, v_half) -> np.ndarray:
+        """F_dyn = p · n_in · ℓ (DESIGN.md point 4)."""
+        n_in, ell = self._segment_geometry(nodes)
+        return self.pressure(nodes, gamma, dphi_dt_points, v_half) * n_in * ell
+
+    def total_force(self, state: ModelState, force=None) -> np.ndarray:
+        """Rods + aerodynamic load + commanded force at the state's time (no damping)."""
+        nodes = self.nodes_for(state.xi)
+        F = self.rod_force(state.xi) + self.aero_force(nodes, state.gamma, state.dphi_dt_points, state.v_half)
+        if force is not None:
+            F = F + force
+        return F
+
+    # -- lift -----------------------------------------------------------------
+
+    def lift_of(self, nodes, gamma, dphi_dt_nodes) -> float:
+        """L = ρ ∮ (|u|²/2 - dφ/dt) n_L ds (DESIGN.md point 7), trapezoidal in
+        the node values; n_L is the outward normal's component perpendicular to
+        the free stream (n_y for α = 0): n_out ds = i dz on a clockwise contour."""
+        f = 0.5 * gamma**2
+        if dphi_dt_nodes is not None:
+            f = f - dphi_dt_nodes
+        dz = np.diff(nodes) * np.exp(-1j * self.config.alpha)
+        return float(self.config.rho * np.sum(0.5 * (f[:-1] + f[1:]) * dz.real))
+
+    @property
+    def steady_lift(self) -> float:
+        """L0: the lift of the undeformed airfoil in steady flow (same quadrature)."""
+        if self._steady is None:
+            s = self.engine.evaluate(self.base_nodes, need_nodes=False)
+            self._steady = self.lift_of(self.base_nodes, s.gamma, None)
+        return self._steady
+
+    # -- state ----------------------------------------------------------------
+
+    def _as_points(self, value, name) -> np.ndarray:
+        arr = np.asarray(value, dtype=complex)
+        if arr.ndim == 0:
+            arr = np.full(self.k, complex(arr))
+        if arr.shape != (self.k,):
+            raise ValueError(
+                f"{name} must be a complex scalar or have shape ({self.k},), got shape {arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite, got {value!r}")
+        return arr
+
+    def _flow_state(self, t, n, xi, v_half, prev: ModelState | None) -> ModelState:
+        nodes = self.nodes_for(xi)
+        need = self.compute_lift
+        s = self.engine.evaluate(nodes, need_nodes=need)
+        dt = self.config.dt
+        if prev is None:
+            dpp = np.zeros(self.k)
+            dpn = np.zeros(nodes.size) if need else None
+        else:
+            dpp = (s.phi_points - prev.phi_points) / dt
+            dpn = (s.phi_nodes - prev.phi_nodes) / dt if need else None
+        lift = self.lift_of(nodes, s.gamma, dpn) if need else 0.0
+        return ModelState(
+            t=t,
+            n=n,
+            xi=xi,
+            v_half=v_half,
+            gamma=s.gamma,
+            phi_points=s.phi_points,
+            dphi_dt_points=dpp,
+            phi_nodes=s.phi_nodes,
+            dphi_dt_nodes=dpn,
+            lift=lift,
+        )
+
+    def reset(self, perturbation=0.0) -> ModelState:
+        """Start at ξ(0) = ξ* + ξ̂ with v(0) = 0 (eqs. 19–20) and dφ/dt(0) = 0."""
+        xh = self._as_points(perturbation, "perturbation")
+        too_far = np.abs(xh) >= self._bound
+        if too_far.any():
+            p = int(np.argmax(too_far))
+            raise ValueError(
+                f"perturbation {xh[p]!r} of point {p} would reach or cross a neighbouring node:"
+                f" |ξ̂| must stay below {self._bound[p]:.6g}"
+            )
+        xi0 = self.xi_star + xh
+        self.state = self._flow_state(0.0, 0, xi0, np.zeros(self.k, dtype=complex), None)
+        self._check(self.state)
+        return self.state
+
+    def get_state(self) -> ModelState:
+        return self.state.copy()
+
+    def set_state(self, state: ModelState) -> None:
+        if state.xi.shape != (self.k,):
+            raise ValueError(f"state has {state.xi.shape} points, the model {self.k}")
+        self.state = state.copy()
+
+    @property
+    def displacement(self) -> np.ndarray:
+        return self.state.xi - self.xi_star
+
+    def _check(self, st: ModelState) -> None:
+        if not (
+            np.all(np.isfinite(st.xi)) and np.all(np.isfinite(st.gamma)) and np.all(np.isfinite(st.v_half))
+        ):
+            raise SimulationError(f"the state turned non-finite at t = {st.t:.6g} (ξ = {st.xi!r})")
+        disp = np.abs(st.xi - self.xi_star)
+        far = disp > self._bound
+        if far.any():
+            p = int(np.argmax(far))
+            raise SimulationError(
+                f"point {p} left the contour's neighbourhood at t = {st.t:.6g}: |ξ - ξ*| = {disp[p]:.4g}"
+                f" exceeds the bound {self._bound[p]:.4g} (the shorter rod's rest length)"
+            )
+        for j, zj in enumerate((self._lo, self._hi)):
+            r = np.abs(zj - st.xi) / self._rest[:, j]
+            if np.any(r < 0.05):
+                p = int(np.argmin(r))
+                raise SimulationError(
+                    f"point {p} collapsed onto its neighbour at t = {st.t:.6g}: rod {j} is at"
+                    f" {r[p]:.3g} of its rest length"
+                )
+
+    # -- time stepping --------------------------------------------------------
+
+    def _controls(self, damping, force):
+        if damping is None:
+            c = np.zeros(self.k)
+        else:
+            c = np.asarray(damping, dtype=float)
+            if c.ndim == 0:
+                c = np.full(self.k, float(c))
+            if c.shape != (self.k,) or not np.all(np.isfinite(c)) or np.any(c < 0):
+                raise ValueError(
+                    f"damping must be finite, >= 0, scalar or shape ({self.k},); got {damping!r}"
+                )
+        f = None if force is None else self._as_points(force, "force")
+        return c, f
+
+    def step(self, damping=None, force=None) -> ModelState:
+        """Advance one leapfrog step Δt with the control held over it.
+
+        damping : c ≥ 0 per point (force -c·v, v at the time centre).
+        force : a commanded force (complex, per point).
+        """
+        c, f = self._controls(damping, force)
+        st = self.state
+        cfg = self.config
+        dt, m = cfg.dt, cfg.mass
+        F = self.total_force(st, f)
+        if st.n == 0:
+            v_new = st.v_half + 0.5 * dt * F / m  # eq. (22), v(0) = v_half = 0
+        else:
+            h = 0.5 * dt * c / m
+            v_new = (st.v_half * (1.0 - h) + dt * F / m) / (1.0 + h)
+        xi_new = st.xi + dt * v_new
+        new = self._flow_state(st.t + dt, st.n + 1, xi_new, v_new, st)
+        new.t = (st.n + 1) * dt
+        self._check(new)
+        self.state = new
+        return new
+
+    def equilibrium(self, damping=None, force=None, tol: float = 1e-12, max_iter: int = 50) -> np.ndarray:
+        """The static state (v = 0, dφ/dt = 0): ξ per point with zero net force.
+
+        Newton's method with a finite-difference Jacobian (scipy's hybrid
+        solver for the first guess) until |F| ≤ tol·(E + |F_aero|) or better.
+        """
+        from scipy.optimize import root
+
+        _, f = self._controls(damping, force)
+        engine = self.engine
+
+        def resid(x):
+            xi = x[: self.k] + 1j * x[self.k :]
+            nodes = self.nodes_for(xi)
+            s = engine.evaluate(nodes, need_nodes=False)
+            F = self.rod_force(xi) + self.aero_force(nodes, s.gamma, np.zeros(self.k), np.zeros(self.k))
+            if f is not None:
+                F = F + f
+            return np.concatenate([F.real, F.imag])
+
+        # a first guess that breaks the zero normal stiffness of straight rods:
+        # move along the undeformed inward normal until the rods carry the load
+        x0 = np.concatenate([self.xi_star.real, self.xi_star.imag])
+        sol = root(resid, x0, method="hybr", options={"xtol": 1e-14, "maxfev": 2000})
+        x = sol.x
+        scale = max(self.config.E, 1e-300)
+        for _ in range(max_iter):
+            r = resid(x)
+            if np.max(np.abs(r)) <= tol * scale:
+                break
+            h = 1e-7 * np.max(self._rest)
+            J = np.empty((x.size, x.size))
+            for j in range(x.size):
+                dx = np.zeros_like(x)
+                dx[j] = h
+                J[:, j] = (resid(x + dx) - resid(x - dx)) / (2 * h)
+            x = x - np.linalg.solve(J, r)
+        r = resid(x)
+        if np.max(np.abs(r)) > 1e3 * tol * scale:
+            raise SimulationError(f"equilibrium not found: residual force {np.max(np.abs(r)):.3g}")
+        xi = x[: self.k] + 1j * x[self.k :]
+        if np.any(np.abs(xi - self.xi_star) > self._bound):
+            raise SimulationError(f"equilibrium {xi!r} lies outside the displacement bound")
+        return xi
+
+    def simulate(
+        self,
+        T: float,
+        damping=None,
+        force=None,
+        record_every: int = 1,
+        on_failure: str = "raise",
+        progress: bool = False,
+    ) -> Trajectory:
+        """Run for time T from the current state and record every k-th step.
+
+        The first row is the current state (t of the model now), then every
+        step whose global index is a multiple of ``record_every``. Runs are
+        deterministic and independent of how they are chunked. ``on_failure``:
+        "raise" re-raises :class:`SimulationError`; "truncate" returns the
+        trajectory up to the failure with ``status="failed"``.
+        """
+        dt = self.config.dt
+        try:
+            T = float(T)
+        except (TypeError, ValueError):
+            raise ValueError(f"T must be a number, got {T!r}") from None
+        if not (np.isfinite(T) and T >= 0):
+            raise ValueError(f"T must be finite and >= 0, got {T!r}")
+        n_steps = int(round(T / dt))
+        if abs(n_steps * dt - T) > 1e-6 * dt + 1e-12 * T:
+            raise ValueError(f"T = {T!r} is not a whole number of time steps dt = {dt!r}")
+        if isinstance(record_every, bool) or int(record_every) != record_every or record_every < 1:
+            raise ValueError(f"record_every must be a positive integer, got {record_every!r}")
+        if on_failure not in ("raise", "truncate"):
+            raise ValueError(f'on_failure must be "raise" or "truncate", got {on_failure!r}')
+        rec = [self.state]
+        status, message = "ok", ""
+        bar = None
+        if progress:
+            try:
+                from tqdm.auto import tqdm
+
+                bar = tqdm(total=n_steps, desc=f"U∞={self.config.U_inf:g}", leave=False)
+            except ImportError:
+                bar = None
+        for _ in range(n_steps):
+            try:
+                st = self.step(damping=damping, force=force)
+            except SimulationError as exc:
+                if on_failure == "raise":
+                    raise
+                status, message = "failed", str(exc)
+                break
+            if st.n % record_every == 0:
+                rec.append(st)
+            if bar is not None:
+                bar.update(1)
+        if bar is not None:
+            bar.close()
+        traj = Trajectory(
+            t=np.array([s.t for s in rec]),
+            xi=np.array([s.xi for s in rec]),
+            v=np.array([s.v_half for s in rec]),
+            phi=np.array([s.phi_points for s in rec]),
+            dphi_dt=np.array([s.dphi_dt_points for s in rec]),
+            lift=np.array([s.lift for s in rec]),
+            xi_star=self.xi_star.copy(),
+            status=status,
+            message=message,
+        )
+        return traj
