@@ -223,7 +223,7 @@ class FlutterConfig:
                     f"rods of the point at node {d} with half_width {i} reach past the trailing edge"
                     f" (nodes {lo}..{hi}, valid 0..{n})"
                 )
-        for (lo1, hi1, d1), (lo2, hi2, d2) in zip(spans, spans[1:]):
+        for (lo1, hi1, d1), (lo2, hi2, d2) in zip(spans, spans[1:], strict=False):
             if hi1 > lo2:
                 raise ConfigError(
                     f"rods of the moving points at nodes {d1} and {d2} overlap (nodes {lo1}..{hi1}"
