@@ -119,26 +119,37 @@ def signed_area(nodes: np.ndarray) -> float:
 
 
 def _segments_cross(z: np.ndarray) -> tuple[int, int] | None:
-    """First pair of non-adjacent panels of a closed contour that intersect."""
+    """First pair (i, j), in row-major order, of non-adjacent panels of a closed
+    contour that properly cross.
+
+    Panels i and j cross when the ends of each lie strictly on opposite sides of
+    the other: with o1[i, j] = cross(d_i, p_j - p_i) and o2[i, j] = cross(d_i, q_j - p_i),
+    o1·o2 < 0 at (i, j) and at (j, i). Only pairs whose bounding boxes overlap
+    can cross, so the orientation tests are evaluated on those pairs alone (a
+    few per panel on an airfoil) instead of on all n² pairs.
+    """
     p, q = z[:-1], z[1:]
     n = p.size
-    # Orientation tests for every pair (vectorised, n^2 booleans; n is a few hundred).
     d = q - p
+    px, py, qx, qy, dx, dy = p.real, p.imag, q.real, q.imag, d.real, d.imag
+    xlo, xhi = np.minimum(px, qx), np.maximum(px, qx)
+    ylo, yhi = np.minimum(py, qy), np.maximum(py, qy)
+    # candidate pairs i < j: x ranges overlap (n² booleans), then y ranges (sparse)
+    i, j = np.nonzero(np.triu((xlo[:, None] <= xhi[None, :]) & (xlo[None, :] <= xhi[:, None]), 2))
+    keep = (ylo[i] <= yhi[j]) & (ylo[j] <= yhi[i])
+    # adjacent panels (|i - j| <= 1, and the first and last, which share the TE) never count
+    keep &= ~((i == 0) & (j == n - 1))
+    i, j = i[keep], j[keep]
 
-    def cross(u, v):
-        return u.real * v.imag - u.imag * v.real
+    def straddles(a, b):  # the ends of panel b lie on opposite sides of panel a
+        o1 = dx[a] * (py[b] - py[a]) - dy[a] * (px[b] - px[a])
+        o2 = dx[a] * (qy[b] - py[a]) - dy[a] * (qx[b] - px[a])
+        return o1 * o2 < 0
 
-    o1 = cross(d[:, None], p[None, :] - p[:, None])
-    o2 = cross(d[:, None], q[None, :] - p[:, None])
-    o3 = cross(d[None, :], p[:, None] - p[None, :])
-    o4 = cross(d[None, :], q[:, None] - p[None, :])
-    hit = (o1 * o2 < 0) & (o3 * o4 < 0)
-    idx = np.arange(n)
-    adjacent = (np.abs(idx[:, None] - idx[None, :]) <= 1) | (np.abs(idx[:, None] - idx[None, :]) == n - 1)
-    hit &= ~adjacent
+    hit = straddles(i, j) & straddles(j, i)
     if hit.any():
-        i, j = np.argwhere(hit)[0]
-        return int(i), int(j)
+        k = int(np.argmax(hit))
+        return int(i[k]), int(j[k])
     return None
 
 
@@ -183,8 +194,7 @@ def validate_nodes(nodes: np.ndarray, *, name: str = "nodes") -> np.ndarray:
     if pair is not None:
         i, j = pair
         raise GeometryError(
-            f"{name} self-intersect: panel {i} ({z[i]!r} -> {z[i + 1]!r}) crosses"
-            f" panel {j} ({z[j]!r} -> {z[j + 1]!r})"
+            f"{name} self-intersect: panel {i} ({z[i]!r} -> {z[i + 1]!r}) crosses panel {j} ({z[j]!r} -> {z[j + 1]!r})"
         )
     return z
 
@@ -346,9 +356,7 @@ class Airfoil:
         yt = 5 * tc * (0.2969 * np.sqrt(x) - 0.1260 * x - 0.3516 * x**2 + 0.2843 * x**3 - 0.1036 * x**4)
         if mc > 0:
             fore = x < pc
-            yc = np.where(
-                fore, mc / pc**2 * (2 * pc * x - x**2), mc / (1 - pc) ** 2 * (1 - 2 * pc + 2 * pc * x - x**2)
-            )
+            yc = np.where(fore, mc / pc**2 * (2 * pc * x - x**2), mc / (1 - pc) ** 2 * (1 - 2 * pc + 2 * pc * x - x**2))
             dyc = np.where(fore, 2 * mc / pc**2 * (pc - x), 2 * mc / (1 - pc) ** 2 * (pc - x))
         else:
             yc = np.zeros_like(x)
@@ -383,9 +391,7 @@ class Airfoil:
                     if i == 0 and not rows:
                         label = label or line  # Selig header: the airfoil name
                         continue
-                    raise GeometryError(
-                        f"line {i + 1} of the coordinate text is not two numbers: {line!r}"
-                    ) from None
+                    raise GeometryError(f"line {i + 1} of the coordinate text is not two numbers: {line!r}") from None
                 if len(vals) != 2:
                     raise GeometryError(f"line {i + 1} of the coordinate text is not two numbers: {line!r}")
                 rows.append(vals)
@@ -404,9 +410,7 @@ class Airfoil:
                 arr = arr.astype(float)
                 z = arr[:, 0] + 1j * arr[:, 1]
             else:
-                raise GeometryError(
-                    f"coordinates must be an (N, 2) array or complex points, got shape {arr.shape}"
-                )
+                raise GeometryError(f"coordinates must be an (N, 2) array or complex points, got shape {arr.shape}")
         bad = ~np.isfinite(z)
         if bad.any():
             i = int(np.argmax(bad))

@@ -41,11 +41,7 @@ def _local(z: np.ndarray, start: np.ndarray, direction: np.ndarray, length: np.n
     dz = z - start
     zl = dz * np.conj(direction)
     x, y = zl.real, zl.imag
-    on = (
-        (np.abs(y) <= ON_PANEL_TOL * length)
-        & (x >= -ON_PANEL_TOL * length)
-        & (x <= length * (1.0 + ON_PANEL_TOL))
-    )
+    on = (np.abs(y) <= ON_PANEL_TOL * length) & (x >= -ON_PANEL_TOL * length) & (x <= length * (1.0 + ON_PANEL_TOL))
     y = np.where(on, 0.0, y) + 0.0  # +0.0 turns -0.0 into +0.0
     return x, y
 
@@ -77,6 +73,92 @@ def velocity_coefficients(z, nodes):
     ca = ((1.0 - zeta_over_L) * lam + 1.0) * inv_e
     cb = (zeta_over_L * lam - 1.0) * inv_e
     return ca, cb
+
+
+#: Rows of :func:`normal_influence` evaluated at a time: blocks of this many
+#: rows keep the dozen (rows × n) temporaries in cache (measured ~20 % faster
+#: than one block at n = 240); the values do not depend on it.
+_ROW_BLOCK = 128
+
+
+def normal_influence(z, nodes, directions, out=None):
+    """Normal-velocity influence of the nodal strengths, in real arithmetic.
+
+    Returns the (M, n+1) real matrix B with
+
+        B[l, j] = Re(t_l · N_j(z_l)) / 2π,   N = nodal_from_panel(*velocity_coefficients(z, nodes)),
+
+    for unit complex ``directions`` t_l (shape (M,)): row l of the tangency
+    system of eq. (8) when z_l is a collocation point and t_l its panel's
+    direction. The same quantity as the complex route, to round-off, but about
+    twice as fast (no complex temporaries, one arctan2): with r = t_l conj(e_k),
+    W = r λ and Q = Re(W ζ) / L,
+
+        Re(r ca) = Re(W) - Q + Re(r),   Re(r cb) = Q - Re(r),
+
+    and Im λ = -arctan2(y L, x (x - L) + y²), the angle subtended by the panel,
+    which takes the value -π on the panel itself (fluid side, y = +0).
+    ``out``, if given, is an (M, n+1) float array to fill.
+    """
+    z = np.asarray(z, dtype=complex).ravel()
+    t = np.asarray(directions, dtype=complex).ravel() / TWO_PI
+    a = nodes[:-1]
+    d = np.diff(nodes)
+    L = np.abs(d)
+    e = d / L
+    M, n = z.size, L.size
+    if out is None:
+        out = np.empty((M, n + 1))
+    for s in range(0, M, _ROW_BLOCK):
+        sl = slice(s, s + _ROW_BLOCK)
+        _normal_influence_block(z[sl], t[sl], a, L, e, out[sl])
+    return out
+
+
+def _normal_influence_block(z, t, a, L, e, B):
+    ex, ey = e.real, e.imag
+    dx = z.real[:, None] - a.real
+    dy = z.imag[:, None] - a.imag
+    x = dx * ex + dy * ey
+    y = dy * ex - dx * ey
+    del dx, dy
+    y2 = y * y
+    # points on a panel (within ON_PANEL_TOL of its segment): fluid side, y = +0
+    tolL = ON_PANEL_TOL * L
+    rows, cols = np.nonzero(y2 <= tolL * tolL)
+    if rows.size:
+        xs, Ls = x[rows, cols], L[cols]
+        on = (xs >= -ON_PANEL_TOL * Ls) & (xs <= Ls * (1.0 + ON_PANEL_TOL))
+        y[rows[on], cols[on]] = 0.0
+        y2[rows[on], cols[on]] = 0.0
+    r2a = x * x
+    r2a += y2
+    xm = x - L
+    r2b = xm * xm
+    r2b += y2
+    del xm, y2
+    lam_re = np.log(r2a / r2b)
+    lam_re *= 0.5
+    del r2b
+    # minus Im λ (see the docstring)
+    r2a -= L * x
+    mlam_im = np.arctan2(y * L, r2a)
+    del r2a
+    tx, ty = t.real[:, None], t.imag[:, None]
+    r_re = tx * ex + ty * ey
+    r_im = ty * ex - tx * ey
+    W_re = r_re * lam_re
+    W_re += r_im * mlam_im
+    W_im = r_im * lam_re
+    W_im -= r_re * mlam_im
+    del lam_re, mlam_im
+    Q = W_re * x
+    Q -= W_im * y
+    Q /= L
+    Q -= r_re  # Re(r cb), the panel-end coefficient; Re(r ca) = Re(W) - Re(r cb)
+    np.subtract(W_re, Q, out=B[:, :-1])
+    B[:, -1] = 0.0
+    B[:, 1:] += Q
 
 
 def nodal_from_panel(ca: np.ndarray, cb: np.ndarray) -> np.ndarray:

@@ -19,7 +19,7 @@ import scipy.linalg
 from ..geometry import validate_nodes
 from .kernels import (
     TWO_PI,
-    nodal_from_panel,
+    normal_influence,
     potential_coefficients,
     velocity_coefficients,
 )
@@ -96,11 +96,10 @@ def influence_matrix(nodes: np.ndarray) -> np.ndarray:
     """
     n = nodes.size - 1
     zc = collocation_points(nodes)
-    ca, cb = velocity_coefficients(zc, nodes)
-    N = nodal_from_panel(ca, cb)
     e = panel_directions(nodes)
     A = np.empty((n + 1, n + 1))
-    A[:n] = (e[:, None] * N).real / TWO_PI
+    # the real-arithmetic form of Re(e_l N_j(z'_l)) / 2π (kernels.normal_influence)
+    normal_influence(zc, nodes, e, out=A[:n])
     A[n] = 0.0
     A[n, 0] = A[n, n] = 1.0
     return A
@@ -284,9 +283,7 @@ class PanelSolution:
             inside = points_inside(flat, self.nodes)
             if inside.any():
                 i = int(np.argmax(inside))
-                raise FlowError(
-                    f"potential: point {i} = {flat[i]!r} lies inside the airfoil, where w± is not defined"
-                )
+                raise FlowError(f"potential: point {i} = {flat[i]!r} lies inside the airfoil, where w± is not defined")
         approach = self._approach_directions(flat)
         pa, pb = potential_coefficients(flat, self.nodes, branch, approach)
         g = self.gamma
