@@ -81,8 +81,9 @@ class FlutterConfig:
         "paper": p = ρ(|u|²/2 - dφ/dt + f∞) (the paper's eq. 23 continued);
         "bernoulli": p = p∞ + ρ(U∞²/2 - |u|²/2 - ∂φ/∂t), ∂φ/∂t = dφ/dt - v·∇φ.
     solver : {"fast", "dense"}
-        Flow engine: "dense" re-solves the whole panel system every step (the
-        reference); "fast" uses a low-rank update of a fixed factorisation.
+        Flow engine: "fast" (default) uses a low-rank update of a fixed
+        factorisation, with the same numbers; "dense" re-solves the whole
+        panel system every step (the reference).
     dphi_sign : {+1, -1}
         Reading option: the sign of the dφ/dt term in the point's pressure
         (+1 is the DESIGN.md reading, -ρ dφ/dt).
@@ -117,7 +118,7 @@ class FlutterConfig:
     p_inf: float = 0.0
     dt: float = 0.01
     pressure: str = "paper"
-    solver: str = "dense"
+    solver: str = "fast"
     dphi_sign: int = 1
     speed: str = "gamma"
     force_scale: str = "tributary"

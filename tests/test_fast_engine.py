@@ -1,0 +1,389 @@
+"""The fast flow engine (flutter_env.fsi.fast) against the dense reference.
+
+The fast engine must give the dense engine's numbers to rounding: γ to 1e-10
+relative at every step, and whole trajectories (ξ, φ at the points, the lift
+L) to 1e-8, at U∞ = 1 and at U∞ = 3.5 (near the paper's flutter speed), with
+one and with two moving points and with half_width = 2. The 2,000-step
+trajectories are marked slow (the dense engine costs 20-60 ms a step, so the
+six of them take about 15 minutes); the default run compares 300 steps of
+three of them (U∞ = 1 with one point, U∞ = 3.5 with two, U∞ = 1 with
+half_width 2), and 120 steps at U∞ = 3.5 with one point in the test that
+mixes two factorisations.
+
+Tolerances: the trajectory errors are max |fast - dense| over the run,
+divided by max(1, max |dense|) of the quantity. The pair kernels are compared
+with the complex kernels to 1e-12 absolute: their coefficients are O(0.1-1)
+and carry rounding errors of about 5e-14 in either implementation (the
+coefficients are differences of O(L) terms divided by the panel length L).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from flutter_env.aero.kernels import TWO_PI, potential_coefficients
+from flutter_env.aero.pairs import LOWER_CUT, UPPER_CUT, PanelTable, normal_influence_pairs, potential_pairs
+from flutter_env.aero.panel import collocation_points, influence_matrix, outward_node_normals, panel_directions
+from flutter_env.fsi import FlutterConfig, FlutterModel
+from flutter_env.fsi.engines import DenseEngine, make_engine
+from flutter_env.fsi.fast import FastEngine
+from flutter_env.geometry import Airfoil
+
+GAMMA_RTOL = 1e-10
+TRAJ_TOL = 1e-8
+
+
+def _rel(a, b) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+def _scaled(a, b) -> float:
+    return float(np.max(np.abs(a - b)) / max(1.0, float(np.max(np.abs(b)))))
+
+
+@pytest.fixture(scope="module")
+def paper_config():
+    return FlutterConfig(solver="dense")
+
+
+def _deformed(cfg: FlutterConfig, scale: float, seed: int = 0) -> np.ndarray:
+    """The contour with every moving point displaced by ``scale`` × its bound."""
+    model = FlutterModel(cfg.replace(solver="dense"), compute_lift=False)
+    rng = np.random.default_rng(seed)
+    xi = model.xi_star + scale * cfg.displacement_bound * np.exp(2j * np.pi * rng.random(model.k))
+    return model.nodes_for(xi)
+
+
+# -- the pair kernels ---------------------------------------------------------------
+
+
+def _straight_rod_contour() -> np.ndarray:
+    """The paper airfoil with knot 2 moved and half_width 3 (collinear rod nodes)."""
+    cfg = FlutterConfig(half_width=3, solver="dense")
+    return _deformed(cfg, 0.4, seed=3)
+
+
+@pytest.mark.parametrize("contour", ["paper", "rods", "naca"])
+def test_normal_influence_pairs_match_influence_matrix(contour):
+    z = {
+        "paper": Airfoil.paper_default().nodes,
+        "rods": _straight_rod_contour(),
+        "naca": Airfoil.naca4("2412", n_panels=120).nodes,
+    }[contour]
+    n = z.size - 1
+    q, k = (a.ravel() for a in np.meshgrid(np.arange(n), np.arange(n), indexing="ij"))
+    zc, e = collocation_points(z), panel_directions(z)
+    Aa, Ab = normal_influence_pairs(zc[q], e[q] / TWO_PI, PanelTable(z).take(k))
+    A = np.zeros((n, n + 1))
+    A[:, :-1] += Aa.reshape(n, n)
+    A[:, 1:] += Ab.reshape(n, n)
+    np.testing.assert_allclose(A, influence_matrix(z)[:n], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("branch", ["lower", "upper"])
+@pytest.mark.parametrize("contour", ["paper", "rods"])
+def test_potential_pairs_match_kernel_at_nodes(branch, contour):
+    """Every node against every panel: on-panel, at-node and trailing-edge pairs included."""
+    z = Airfoil.paper_default().nodes if contour == "paper" else _straight_rod_contour()
+    n = z.size - 1
+    ap = outward_node_normals(z)
+    pa, pb = potential_coefficients(z, z, branch, ap)
+    q, k = (a.ravel() for a in np.meshgrid(np.arange(n + 1), np.arange(n), indexing="ij"))
+    cut = np.full(q.size, LOWER_CUT if branch == "lower" else UPPER_CUT)
+    qa, qb = potential_pairs(z[q], PanelTable(z).take(k), cut, ap[q])
+    np.testing.assert_allclose(qa, (pa.imag / -TWO_PI).ravel(), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(qb, (pb.imag / -TWO_PI).ravel(), rtol=0, atol=1e-12)
+
+
+def test_potential_pairs_match_kernel_in_the_field():
+    z = Airfoil.paper_default().nodes
+    n = z.size - 1
+    rng = np.random.default_rng(7)
+    pts = np.concatenate(
+        [
+            rng.uniform(-1.0, 3.0, 200) + 1j * rng.uniform(-1.5, 1.5, 200),
+            collocation_points(z)[::7],  # on panels
+            z[:1] + 0.3,  # downstream of the trailing edge, on the wake line
+        ]
+    )
+    tab = PanelTable(z)
+    q, k = (a.ravel() for a in np.meshgrid(np.arange(pts.size), np.arange(n), indexing="ij"))
+    for branch, cut in (("lower", LOWER_CUT), ("upper", UPPER_CUT)):
+        pa, pb = potential_coefficients(pts, z, branch)
+        qa, qb = potential_pairs(pts[q], tab.take(k), np.full(q.size, cut))
+        np.testing.assert_allclose(qa, (pa.imag / -TWO_PI).ravel(), rtol=0, atol=1e-12)
+        np.testing.assert_allclose(qb, (pb.imag / -TWO_PI).ravel(), rtol=0, atol=1e-12)
+
+
+def test_pair_kernel_comparison_can_fail():
+    """The kernel check is sensitive: the wrong branch for one pair is caught."""
+    z = Airfoil.paper_default().nodes
+    ap = outward_node_normals(z)
+    q = np.array([10])  # a lower-surface node, seen on the upper branch
+    k = np.array([150])
+    pa, _ = potential_coefficients(z[q], z, "lower", ap[q])
+    qa, _ = potential_pairs(z[q], PanelTable(z).take(k), np.array([UPPER_CUT]), ap[q])
+    assert abs(qa[0] - pa[0, 150].imag / -TWO_PI) > 1e-3
+
+
+# -- single geometries ------------------------------------------------------------------
+
+CONFIGS = {
+    "paper": {},
+    "two points": {"moving_knots": (2, 6)},
+    "half_width 2": {"half_width": 2},
+    "half_width 3": {"half_width": 3},
+    "leading edge": {"moving_knots": (4,)},
+    "next to TE (lower)": {"moving_nodes": (1,)},
+    "next to TE (upper)": {"moving_nodes": (239,)},
+    "alpha, U 3.5": {"alpha": 0.1, "U_inf": 3.5},
+}
+
+
+def _check_sample(cfg, nodes, fast=None):
+    dense = DenseEngine(cfg)
+    fast = fast or FastEngine(cfg)
+    sd = dense.evaluate(nodes)
+    sf = fast.evaluate(nodes)
+    assert _rel(sf.gamma, sd.gamma) <= GAMMA_RTOL
+    assert _scaled(sf.phi_nodes, sd.phi_nodes) <= GAMMA_RTOL
+    assert _scaled(sf.phi_points, sd.phi_points) <= GAMMA_RTOL
+    sp = fast.evaluate(nodes, need_nodes=False)
+    assert sp.phi_nodes is None
+    assert _scaled(sp.phi_points, sd.phi_points) <= GAMMA_RTOL
+    return sd, sf
+
+
+def test_undeformed_is_the_dense_solution(paper_config):
+    nodes = paper_config.airfoil.nodes
+    sd = DenseEngine(paper_config).evaluate(nodes)
+    sf = FastEngine(paper_config).evaluate(nodes)
+    assert _rel(sf.gamma, sd.gamma) <= 1e-14
+    assert _scaled(sf.phi_nodes, sd.phi_nodes) <= 1e-13
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_matches_dense_at_displaced_points(name):
+    cfg = FlutterConfig(solver="dense", **CONFIGS[name])
+    fast = FastEngine(cfg)
+    for scale in (1e-6, 0.1, 0.6, 0.99):
+        _check_sample(cfg, _deformed(cfg, scale, seed=int(1e3 * scale)), fast)
+    assert fast.stats.rebases == 0
+    assert fast.stats.updates >= 8
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    r=st.floats(0.0, 0.999),
+    angle=st.floats(0.0, 2 * np.pi),
+    knot=st.sampled_from([1, 2, 3, 4, 5, 6, 7]),
+    hw=st.sampled_from([1, 2]),
+)
+def test_matches_dense_anywhere_within_the_bound(r, angle, knot, hw):
+    cfg = FlutterConfig(solver="dense", moving_knots=(knot,), half_width=hw, stability_check="off")
+    model = FlutterModel(cfg, compute_lift=False)
+    nodes = model.nodes_for(model.xi_star + r * cfg.displacement_bound * np.exp(1j * angle))
+    _check_sample(cfg, nodes)
+
+
+def test_engine_selection():
+    assert FlutterConfig().solver == "fast"
+    assert isinstance(make_engine(FlutterConfig()), FastEngine)
+    assert isinstance(make_engine(FlutterConfig(solver="dense")), DenseEngine)
+    assert FastEngine.name == "fast"
+
+
+def test_rejects_a_contour_of_another_size(paper_config):
+    with pytest.raises(ValueError, match="shape"):
+        FastEngine(paper_config).evaluate(paper_config.airfoil.nodes[:-1])
+
+
+# -- the accuracy guard ---------------------------------------------------------------------
+
+
+def test_large_displacement_rebases_and_matches_dense(paper_config):
+    """Far outside the model's bound (0.45 along the chord, 25 rod lengths,
+    next to the lower surface) the capacitance matrix is ill-conditioned
+    (cond₁ K about 6e5; an unguarded update is off by about 5e-10 there): the
+    update is refused and the engine re-factorises there. Back near the
+    undeformed shape the undeformed factorisation serves again."""
+    model = FlutterModel(paper_config, compute_lift=False)
+    fast = FastEngine(paper_config)
+    _check_sample(paper_config, model.nodes_for(model.xi_star - 0.45), fast)
+    assert fast.stats.rebases == 1
+    assert fast.stats.refused >= 1
+    assert "capacitance" in fast.stats.rebase_reasons[0]
+    # that factorisation is itself nearly singular: updates from it are refused too
+    _check_sample(paper_config, model.nodes_for(model.xi_star - 0.45 + 0.004), fast)
+    assert fast.stats.rebases == 2
+    _check_sample(paper_config, model.nodes_for(model.xi_star + 0.003), fast)
+    assert fast.stats.last_path == "base"
+    assert fast.stats.rebases == 2
+
+
+def test_updates_of_a_rebased_factorisation(paper_config):
+    """With the undeformed factorisation broken (every update from it fails the
+    residual check), the engine rebases once and then updates the new
+    factorisation."""
+    model = FlutterModel(paper_config, compute_lift=False)
+    fast = FastEngine(paper_config)
+    B = fast._base.inv
+    B[:] = B * (1.0 + 0.5 * np.random.default_rng(1).random(B.shape))
+    bound = paper_config.displacement_bound[0]
+    _check_sample(paper_config, model.nodes_for(model.xi_star + 0.5 * bound), fast)
+    assert fast.stats.rebases == 1
+    for dz in (1e-2, 2e-2j, -1e-2, 0.3):
+        _check_sample(paper_config, model.nodes_for(model.xi_star + (0.5 + dz) * bound), fast)
+        assert fast.stats.last_path == "second"
+    assert fast.stats.rebases == 1
+    assert fast.stats.updates >= 8
+
+
+def test_guard_catches_a_wrong_factorisation(paper_config):
+    """Corrupt the stored inverse: a small error is removed by iterative
+    refinement, a large one by a rebase; γ is right either way."""
+    nodes = _deformed(paper_config, 0.5)
+    fast = FastEngine(paper_config)
+    B = fast._base.inv
+    B[:, 3] *= 1.0 + 1e-6
+    _check_sample(paper_config, nodes, fast)
+    assert fast.stats.refinements >= 1
+    assert fast.stats.rebases == 0
+    B[:] = B * (1.0 + 0.5 * np.random.default_rng(0).random(B.shape))
+    fast._base.cache.clear()
+    _check_sample(paper_config, nodes, fast)
+    assert fast.stats.rebases >= 1
+    assert fast.stats.rebase_reasons[-1].startswith("backward error")
+
+
+def test_unguarded_corruption_would_be_wrong(paper_config):
+    """The check above can fail: with the guard switched off the corrupted
+    factorisation gives a wrong γ."""
+    nodes = _deformed(paper_config, 0.5)
+    fast = FastEngine(paper_config, residual_tol=np.inf, capacitance_cond_max=np.inf)
+    B = fast._base.inv
+    B[:] = B * (1.0 + 0.5 * np.random.default_rng(0).random(B.shape))
+    sd = DenseEngine(paper_config).evaluate(nodes)
+    assert _rel(fast.evaluate(nodes).gamma, sd.gamma) > 1e-3
+
+
+def test_many_changed_nodes_fall_back_to_a_fresh_factorisation(paper_config):
+    other = Airfoil.paper_default().nodes.copy()
+    other[1:-1] += 1e-4 * np.exp(1j * np.arange(other.size - 2))
+    fast = FastEngine(paper_config)
+    _check_sample(paper_config, other, fast)
+    assert fast.stats.rebases == 1
+    assert fast.stats.dense_potentials >= 1
+
+
+# -- trajectories ---------------------------------------------------------------------------
+
+# The default displacement bound (the shorter rod's rest length) stops the runs
+# at U∞ = 3.5 after about 50 steps (the straight rods have no normal stiffness
+# until they stretch) and the two-point run at U∞ = 1 after 1,331 steps (knot 6
+# passes its bound); all but the paper run use max_displacement = 0.2.
+RUNS = {
+    "U1": dict(U_inf=1.0),
+    "U3.5": dict(U_inf=3.5, max_displacement=0.2),
+    "U1 two points": dict(U_inf=1.0, moving_knots=(2, 6), max_displacement=0.2),
+    "U3.5 two points": dict(U_inf=3.5, moving_knots=(2, 6), max_displacement=0.2),
+    "U1 half_width 2": dict(U_inf=1.0, half_width=2, max_displacement=0.2),
+    "U3.5 half_width 2": dict(U_inf=3.5, half_width=2, max_displacement=0.2),
+}
+
+
+def compare_runs(settings_: dict, steps: int) -> dict:
+    """Run the dense and the fast model side by side; return the largest errors.
+
+    ``gamma``: γ of a separate fast engine at the dense run's geometry, relative,
+    worst step; ``xi``, ``phi``, ``lift``: the two runs' trajectories.
+    """
+    cfg = FlutterConfig(**settings_)
+    dense = FlutterModel(cfg.replace(solver="dense"))
+    fast = FlutterModel(cfg.replace(solver="fast"))
+    assert isinstance(fast.engine, FastEngine) and isinstance(dense.engine, DenseEngine)
+    probe = FastEngine(cfg)
+    gamma_err = 0.0
+    rec = {"xi": ([], []), "phi": ([], []), "lift": ([], [])}
+    for _ in range(steps):
+        sd, sf = dense.step(), fast.step()
+        s = probe.evaluate(dense.nodes_for(sd.xi))
+        gamma_err = max(gamma_err, _rel(s.gamma, sd.gamma), _scaled(s.phi_nodes, sd.phi_nodes))
+        for name, (a, b) in rec.items():
+            a.append(getattr(sd, name if name != "phi" else "phi_points"))
+            b.append(getattr(sf, name if name != "phi" else "phi_points"))
+    out = {"gamma": gamma_err}
+    for name, (a, b) in rec.items():
+        out[name] = _scaled(np.array(b), np.array(a))
+    out["rebases"] = fast.engine.stats.rebases + probe.stats.rebases
+    return out
+
+
+def _assert_agree(err):
+    assert err["gamma"] <= GAMMA_RTOL, err
+    for name in ("xi", "phi", "lift"):
+        assert err[name] <= TRAJ_TOL, err
+
+
+@pytest.mark.parametrize("run", ["U1", "U3.5 two points", "U1 half_width 2"])
+def test_trajectory_matches_dense_300_steps(run):
+    _assert_agree(compare_runs(RUNS[run], 300))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("run", list(RUNS))
+def test_trajectory_matches_dense_2000_steps(run):
+    _assert_agree(compare_runs(RUNS[run], 2000))
+
+
+class _RefusingEngine(FastEngine):
+    """A fast engine whose undeformed factorisation refuses every 7th update."""
+
+    calls = 0
+
+    def _update(self, f, st, nodes, table):
+        if f is self._base:
+            self.calls += 1
+            if self.calls % 7 == 0:
+                return None, "refused by the test"
+        return super()._update(f, st, nodes, table)
+
+
+def test_trajectory_mixing_factorisations_matches_dense():
+    """Refused updates rebase (once) and then update the second factorisation;
+    the run, which now mixes the two, is still the dense one."""
+    cfg = FlutterConfig(**RUNS["U3.5"])
+    dense = FlutterModel(cfg.replace(solver="dense"))
+    fast = FlutterModel(cfg.replace(solver="fast"))
+    fast.engine = _RefusingEngine(cfg)
+    fast.reset()
+    xd, xf, ld, lf = [], [], [], []
+    for _ in range(120):
+        sd, sf = dense.step(), fast.step()
+        xd.append(sd.xi)
+        xf.append(sf.xi)
+        ld.append(sd.lift)
+        lf.append(sf.lift)
+    stats = fast.engine.stats
+    assert stats.rebases == 1
+    assert stats.refused >= 15
+    assert stats.updates >= 100
+    assert _scaled(np.array(xf), np.array(xd)) <= TRAJ_TOL
+    assert _scaled(np.array(lf), np.array(ld)) <= TRAJ_TOL
+
+
+def test_runs_repeat_bit_for_bit_after_reset():
+    """Near the undeformed shape γ depends on the geometry alone, even after
+    the engine has rebased somewhere else."""
+    cfg = FlutterConfig(**RUNS["U3.5"])
+    model = FlutterModel(cfg)
+    first = model.simulate(1.0)
+    model.engine.evaluate(model.nodes_for(model.xi_star - 0.45))
+    assert model.engine.stats.rebases == 1
+    model.reset()
+    second = model.simulate(1.0)
+    for name in ("xi", "phi", "lift"):
+        np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
