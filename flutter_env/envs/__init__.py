@@ -1,0 +1,28 @@
+"""Gymnasium environments of active flutter control (paper §7).
+
+``AirfoilFlutter-v0`` (damping control) and ``AirfoilFlutterForcing-v0``
+(force control) are registered by ``import flutter_env``; see
+:class:`AirfoilFlutterEnv` for the spaces, rewards and arguments.
+"""
+
+from .airfoil_flutter import (
+    DEFAULT_C_MAX,
+    DEFAULT_CONTROL_COST_WEIGHT,
+    DEFAULT_MAX_EPISODE_STEPS,
+    DEFAULT_SUBSTEPS,
+    DEFAULT_U_INF,
+    AirfoilFlutterEnv,
+)
+from .control import ObservationScales, OperatingPoint, operating_point
+
+__all__ = [
+    "DEFAULT_C_MAX",
+    "DEFAULT_CONTROL_COST_WEIGHT",
+    "DEFAULT_MAX_EPISODE_STEPS",
+    "DEFAULT_SUBSTEPS",
+    "DEFAULT_U_INF",
+    "AirfoilFlutterEnv",
+    "ObservationScales",
+    "OperatingPoint",
+    "operating_point",
+]

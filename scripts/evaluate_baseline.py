@@ -1,0 +1,306 @@
+"""Zero-control baseline of the flutter environments: uncontrolled episodes over
+many seeds and a list of U∞, summarised as JSON (mean lift gain with a 95 %
+confidence interval, limit-cycle amplitude and frequency, episode length) and
+PNGs (time histories, phase portraits, amplitude against U∞).
+
+Zero control is a = -1 for AirfoilFlutter-v0 (c = 0) and a = 0 for
+AirfoilFlutterForcing-v0 (F = 0); both give the uncontrolled model.
+
+    python scripts/evaluate_baseline.py --u-inf 0.5 1.0 1.5 --seeds 20 --out runs/baseline
+    python scripts/evaluate_baseline.py --u-inf 1.0 --seeds 2 --max-steps 20 --substeps 5   # a quick check
+
+The LCO amplitude and frequency come from the last `--tail` fraction of each
+episode (default: the last half): amplitude is half the peak-to-peak range of
+the displacement along the inward normal (also over the displacement bound D),
+frequency the inverse of the mean period between upward crossings of its mean,
+growth the relative change of the amplitude across the tail (about 0 once the
+oscillation is on the cycle). An episode that terminates
+(a point left the displacement bound) has no LCO: its amplitude and frequency
+are NaN, and the summary counts it under "terminated".
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+
+@dataclass
+class Episode:
+    """One uncontrolled episode, sampled at every control step."""
+
+    U_inf: float
+    seed: int
+    t: list = field(default_factory=list)
+    displacement_normal: list = field(default_factory=list)  # (ξ - ξ*)·n_in of point 0
+    velocity_normal: list = field(default_factory=list)
+    phi: list = field(default_factory=list)
+    lift_gain: list = field(default_factory=list)
+    steps: int = 0
+    terminated: bool = False
+    termination_reason: str | None = None
+    episode_mean_lift_gain: float = float("nan")
+    wall_time: float = 0.0
+    displacement_bound: float = float("nan")  # D of point 0
+
+
+def zero_action(env_id: str, shape) -> np.ndarray:
+    value = -1.0 if env_id.endswith("AirfoilFlutter-v0") else 0.0
+    return np.full(shape, value, dtype=np.float32)
+
+
+def run_episode(env_id: str, U_inf: float, seed: int, env_kwargs: dict, max_steps: int | None) -> Episode:
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401  (registers the ids)
+
+    make_kwargs = dict(env_kwargs, U_inf=U_inf)
+    if max_steps is not None:
+        make_kwargs["max_episode_steps"] = max_steps
+    env = gym.make(env_id, **make_kwargs)
+    inner = env.unwrapped
+    t0 = time.perf_counter()
+    _, info = env.reset(seed=seed)
+    n_in = inner.op.inward_normal[0]
+    ep = Episode(U_inf=U_inf, seed=seed, displacement_bound=float(inner.op.displacement_bound[0]))
+
+    def record(info):
+        ep.t.append(info["time"])
+        ep.displacement_normal.append(float((np.conj(n_in) * info["displacement"][0]).real))
+        ep.velocity_normal.append(float((np.conj(n_in) * info["velocity"][0]).real))
+        ep.phi.append(float(info["phi"][0]))
+        ep.lift_gain.append(info["lift_gain"])
+
+    record(info)
+    a = zero_action(env_id, env.action_space.shape)
+    while True:
+        _, _, terminated, truncated, info = env.step(a)
+        ep.steps += 1
+        record(info)
+        if terminated or truncated:
+            break
+    ep.terminated = bool(terminated)
+    ep.termination_reason = info.get("termination_reason")
+    ep.episode_mean_lift_gain = float(info["episode_mean_lift_gain"])
+    ep.wall_time = time.perf_counter() - t0
+    env.close()
+    return ep
+
+
+def lco_metrics(t, x, tail: float = 0.5) -> tuple[float, float, float]:
+    """(amplitude, frequency, growth) of the oscillation x(t) over its last ``tail`` fraction.
+
+    Amplitude: half the peak-to-peak range; frequency: 1 / mean period between
+    upward crossings of the mean (NaN with fewer than two crossings); growth:
+    the relative change of the half range from the first to the second half of
+    the tail (about 0 on a limit cycle, > 0 while the oscillation still grows).
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.asarray(x, dtype=float)
+    nan = float("nan")
+    if t.size < 8:
+        return nan, nan, nan
+    sel = t >= t[0] + (1.0 - tail) * (t[-1] - t[0])
+    ts, xs = t[sel], x[sel]
+    amplitude = 0.5 * float(np.ptp(xs))
+    half = xs.size // 2
+    first, second = 0.5 * float(np.ptp(xs[:half])), 0.5 * float(np.ptp(xs[half:]))
+    growth = second / first - 1.0 if first > 0 else nan
+    y = xs - xs.mean()
+    up = np.nonzero((y[:-1] < 0) & (y[1:] >= 0))[0]
+    if up.size < 2:
+        return amplitude, nan, growth
+    # linear interpolation of the crossing times
+    tc = ts[up] - y[up] * (ts[up + 1] - ts[up]) / (y[up + 1] - y[up])
+    return amplitude, float(1.0 / np.mean(np.diff(tc))), growth
+
+
+def mean_ci(values) -> dict:
+    """Mean and 95 % confidence half-width (Student t) of the finite values."""
+    from scipy import stats
+
+    v = np.asarray([x for x in values if np.isfinite(x)], dtype=float)
+    if v.size == 0:
+        return {"mean": None, "ci95": None, "n": 0}
+    if v.size == 1:
+        return {"mean": float(v[0]), "ci95": None, "n": 1}
+    half = float(stats.t.ppf(0.975, v.size - 1) * v.std(ddof=1) / np.sqrt(v.size))
+    return {"mean": float(v.mean()), "ci95": half, "n": int(v.size)}
+
+
+def summarise(episodes: list[Episode], tail: float) -> dict:
+    by_u: dict[float, list[Episode]] = {}
+    for ep in episodes:
+        by_u.setdefault(ep.U_inf, []).append(ep)
+    out = {}
+    for U in sorted(by_u):
+        eps = by_u[U]
+        amps, freqs, growths = [], [], []
+        for ep in eps:
+            if ep.terminated:
+                a = f = g = float("nan")
+            else:
+                a, f, g = lco_metrics(ep.t, ep.displacement_normal, tail)
+            amps.append(a)
+            freqs.append(f)
+            growths.append(g)
+        out[f"{U:g}"] = {
+            "U_inf": U,
+            "episodes": len(eps),
+            "terminated": int(sum(ep.terminated for ep in eps)),
+            "termination_reasons": sorted({ep.termination_reason for ep in eps if ep.termination_reason}),
+            "episode_mean_lift_gain": mean_ci([ep.episode_mean_lift_gain for ep in eps]),
+            "displacement_bound": eps[0].displacement_bound,
+            "lco_amplitude": mean_ci(amps),
+            "lco_amplitude_over_bound": mean_ci(np.asarray(amps) / eps[0].displacement_bound),
+            "lco_frequency": mean_ci(freqs),
+            "lco_amplitude_growth": mean_ci(growths),
+            "episode_length_steps": mean_ci([ep.steps for ep in eps]),
+            "episode_length_time": mean_ci([ep.t[-1] for ep in eps]),
+            "wall_time_per_episode_s": mean_ci([ep.wall_time for ep in eps]),
+        }
+    return out
+
+
+def plot(episodes: list[Episode], summary: dict, out_dir: str, per_u: int = 3) -> list[str]:
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print('plots skipped: pip install "flutter-env[plot]"', file=sys.stderr)
+        return []
+    us = sorted({ep.U_inf for ep in episodes})
+    files = []
+
+    fig, axes = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    for i, U in enumerate(us):
+        eps = [ep for ep in episodes if ep.U_inf == U][:per_u]
+        for j, ep in enumerate(eps):
+            kw = dict(color=f"C{i}", lw=0.8, alpha=1.0 if j == 0 else 0.5, label=f"U∞ = {U:g}" if j == 0 else None)
+            axes[0].plot(ep.t, ep.displacement_normal, **kw)
+            axes[1].plot(ep.t, ep.phi, **kw)
+            axes[2].plot(ep.t, ep.lift_gain, **kw)
+    axes[0].set_ylabel("(ξ - ξ*)·n_in")
+    axes[1].set_ylabel("φ(ξ, t)")
+    axes[2].set_ylabel("(L̄ - L0)/|L0|")
+    axes[2].set_xlabel("t")
+    axes[0].legend(fontsize=8)
+    fig.suptitle("uncontrolled episodes (first seeds)")
+    fig.tight_layout()
+    files.append(os.path.join(out_dir, "time_histories.png"))
+    fig.savefig(files[-1], dpi=110)
+    plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6, 5))
+    for i, U in enumerate(us):
+        ep = next(ep for ep in episodes if ep.U_inf == U)
+        ax.plot(ep.displacement_normal, ep.velocity_normal, color=f"C{i}", lw=0.8, label=f"U∞ = {U:g}")
+        ax.plot(ep.displacement_normal[0], ep.velocity_normal[0], "o", color=f"C{i}", ms=4)
+    ax.set_xlabel("(ξ - ξ*)·n_in")
+    ax.set_ylabel("v·n_in")
+    ax.set_title("phase portraits (first seed; dot: start)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    files.append(os.path.join(out_dir, "phase_portrait.png"))
+    fig.savefig(files[-1], dpi=110)
+    plt.close(fig)
+
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+    for key in ("lco_amplitude", "episode_mean_lift_gain"):
+        ax = ax1 if key == "lco_amplitude" else ax2
+        xs, ys, es = [], [], []
+        for s in summary.values():
+            m = s[key]
+            if m["mean"] is not None:
+                xs.append(s["U_inf"])
+                ys.append(m["mean"])
+                es.append(m["ci95"] or 0.0)
+        ax.errorbar(xs, ys, yerr=es, fmt="o-", capsize=3)
+    for s in summary.values():
+        if s["terminated"]:
+            ax1.annotate(
+                f"{s['terminated']}/{s['episodes']}\nterminated",
+                (s["U_inf"], 0.02),
+                xycoords=("data", "axes fraction"),
+                fontsize=7,
+                ha="center",
+                color="tab:red",
+            )
+    ax1.set_ylabel("LCO amplitude along n_in\n(non-terminated episodes)")
+    ax2.set_ylabel("episode mean lift gain")
+    ax2.set_xlabel("U∞")
+    fig.suptitle("zero control: mean ± 95 % CI over seeds")
+    fig.tight_layout()
+    files.append(os.path.join(out_dir, "amplitude_vs_U.png"))
+    fig.savefig(files[-1], dpi=110)
+    plt.close(fig)
+    return files
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
+    p.add_argument("--env", default="AirfoilFlutter-v0", help="registered id (default: %(default)s)")
+    p.add_argument("--u-inf", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0], help="list of U∞")
+    p.add_argument("--seeds", type=int, default=20, help="episodes per U∞ (seeds 0..N-1)")
+    p.add_argument("--max-steps", type=int, default=None, help="episode length (default: the registered one)")
+    p.add_argument("--substeps", type=int, default=None, help="leapfrog steps per control step")
+    p.add_argument("--solver", default=None, help='"dense" or "fast" (default: FlutterConfig\'s)')
+    p.add_argument("--start", default=None, help='"perturbation" or "attractor"')
+    p.add_argument("--tail", type=float, default=0.5, help="fraction of each episode used for the LCO metrics")
+    p.add_argument("--workers", type=int, default=1, help="parallel processes")
+    p.add_argument("--out", default="runs/baseline", help="output folder")
+    args = p.parse_args(argv)
+
+    env_id = args.env if ":" in args.env else f"flutter_env:{args.env}"
+    env_kwargs = {}
+    for key in ("substeps", "solver", "start"):
+        if getattr(args, key) is not None:
+            env_kwargs[key] = getattr(args, key)
+    os.makedirs(args.out, exist_ok=True)
+    jobs = [(env_id, U, seed, env_kwargs, args.max_steps) for U in args.u_inf for seed in range(args.seeds)]
+    t0 = time.perf_counter()
+    if args.workers > 1:
+        with ProcessPoolExecutor(args.workers) as pool:
+            episodes = list(pool.map(run_episode, *zip(*jobs, strict=True)))
+    else:
+        episodes = [run_episode(*job) for job in jobs]
+    summary = summarise(episodes, args.tail)
+    result = {
+        "env": env_id,
+        "env_kwargs": env_kwargs,
+        "max_episode_steps": args.max_steps,
+        "seeds": args.seeds,
+        "tail": args.tail,
+        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
+        "wall_time_s": time.perf_counter() - t0,
+        "summary": summary,
+    }
+    with open(os.path.join(args.out, "baseline.json"), "w") as f:
+        json.dump(result, f, indent=2)
+    with open(os.path.join(args.out, "episodes.json"), "w") as f:
+        json.dump([asdict(ep) for ep in episodes], f)
+    files = plot(episodes, summary, args.out)
+    for U, s in summary.items():
+        g = s["episode_mean_lift_gain"]
+        a = s["lco_amplitude"]
+        print(
+            f"U∞ = {U}: mean lift gain {g['mean']:.3e} ± {g['ci95'] or 0:.1e}, LCO amplitude"
+            f" {a['mean'] if a['mean'] is not None else float('nan'):.3e}"
+            f" ({s['lco_amplitude_over_bound']['mean'] or float('nan'):.3f} D), terminated"
+            f" {s['terminated']}/{s['episodes']}"
+        )
+    print("wrote", os.path.join(args.out, "baseline.json"), *files)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
