@@ -52,6 +52,7 @@ READINGS = [
     ("half_width=2", {"half_width": 2}, None),
     ("half_width=3", {"half_width": 3}, None),
     ('pressure="bernoulli"', {"pressure": "bernoulli"}, None),
+    ('phi_gauge="infinity"', {"phi_gauge": "infinity"}, None),
     ("diagnostic: default, φ measured from a fixed upstream point", {}, "gauge"),
 ]
 WRAPPERS = {None: None, "gauge": reference_gauge}

@@ -267,3 +267,27 @@ def potential_coefficients(z, nodes, branch: str, approach=None):
     pa = (1.0 - zeta_over_L) * dF + dH / L + circ_term + (0.75 * L + zk_over_e)
     pb = zeta_over_L * dF - dH / L + circ_term + (0.25 * L - zk_over_e)
     return pa, pb
+
+
+GAUGES = ("paper", "infinity")
+
+
+def paper_constant(nodes: np.ndarray, gamma: np.ndarray) -> complex:
+    """The additive constant that eqs. (12)–(13) as printed carry, relative to
+    the potential whose constant vanishes at infinity.
+
+    :func:`potential_coefficients` includes, per panel, c_k = L (γ_k + Δγ/4)
+    - Δγ z_k / e_k; summed, the printed w± exceed the "infinity-gauge" w±
+    (w - U∞ e^{-iα} z - (Γ / 2πi) ln z → 0 as |z| → ∞) by
+    C = (i / 2π) Σ_k c_k, a constant over the whole field that depends on the
+    geometry and on γ. It leaves velocities unchanged; it matters where φ
+    enters through a time derivative at a moving point (the flutter model's
+    ``phi_gauge`` option).
+    """
+    a = nodes[:-1]
+    d = np.diff(nodes)
+    L = np.abs(d)
+    zk_over_e = a * np.conj(d / L)
+    g0, g1 = gamma[:-1], gamma[1:]
+    c = g0 * (0.75 * L + zk_over_e) + g1 * (0.25 * L - zk_over_e)
+    return complex((1j / TWO_PI) * np.sum(c))

@@ -18,8 +18,10 @@ import scipy.linalg
 
 from ..geometry import validate_nodes
 from .kernels import (
+    GAUGES,
     TWO_PI,
     normal_influence,
+    paper_constant,
     potential_coefficients,
     velocity_coefficients,
 )
@@ -264,16 +266,25 @@ class PanelSolution:
             out[at] = self.surface_velocity[j[at]]
         return out.reshape(z.shape)
 
-    def complex_potential(self, z, branch: str = "lower", *, check_inside: bool = True) -> np.ndarray:
+    def complex_potential(
+        self, z, branch: str = "lower", *, check_inside: bool = True, gauge: str = "paper"
+    ) -> np.ndarray:
         """w±(z) = U∞ e^{-iα} z - (1/2πi) ∮ γ ln±(z - z(s)) ds (eqs. 12–13).
 
-        The integration constant is the one of the integral itself (no term is
-        added). ``branch="upper"`` is w+ (ln+ cut along -π/2), valid in D+;
+        ``branch="upper"`` is w+ (ln+ cut along -π/2), valid in D+;
         ``"lower"`` is w- (ln- cut along +π/2), valid in D-. On the contour,
         nodes included, the value is the limit from the fluid side.
+
+        ``gauge="paper"`` (default) is eqs. (12)–(13) exactly as printed, with
+        their integration constant; ``gauge="infinity"`` drops that constant
+        (:func:`~flutter_env.aero.kernels.paper_constant`), so that
+        w - U∞ e^{-iα} z - (Γ/2πi) ln z → 0 far away. The two differ by one
+        constant over the whole field.
         """
         if branch not in ("upper", "lower"):
             raise FlowError(f'branch must be "upper" or "lower", got {branch!r}')
+        if gauge not in GAUGES:
+            raise FlowError(f"gauge must be one of {GAUGES}, got {gauge!r}")
         z = np.asarray(z, dtype=complex)
         flat = z.ravel()
         if not np.all(np.isfinite(flat)):
@@ -288,11 +299,13 @@ class PanelSolution:
         pa, pb = potential_coefficients(flat, self.nodes, branch, approach)
         g = self.gamma
         w = self._free_stream() * flat + (1j / TWO_PI) * (pa @ g[:-1] + pb @ g[1:])
+        if gauge == "infinity":
+            w = w - paper_constant(self.nodes, g)
         return w.reshape(z.shape)
 
-    def potential(self, z, branch: str = "lower", *, check_inside: bool = True) -> np.ndarray:
+    def potential(self, z, branch: str = "lower", *, check_inside: bool = True, gauge: str = "paper") -> np.ndarray:
         """φ = Re w±(z), the velocity potential on branch ``branch`` (see :meth:`complex_potential`)."""
-        return self.complex_potential(z, branch, check_inside=check_inside).real
+        return self.complex_potential(z, branch, check_inside=check_inside, gauge=gauge).real
 
     def stream_function(self, z, branch: str = "lower") -> np.ndarray:
         """ψ = Im w±(z) (single-valued: the same on both branches)."""

@@ -19,6 +19,7 @@ from ..geometry import Airfoil
 __all__ = ["FlutterConfig", "ConfigError", "PRESSURE_MODELS", "SOLVERS"]
 
 PRESSURE_MODELS = ("paper", "bernoulli")
+PHI_GAUGES = ("paper", "infinity")
 SOLVERS = ("fast", "dense")
 SPEED_READINGS = ("gamma", "velocity")
 FORCE_SCALES = ("tributary", "c3_chord2", "c3_chord1")
@@ -84,6 +85,12 @@ class FlutterConfig:
         Flow engine: "fast" (default) uses a low-rank update of a fixed
         factorisation, with the same numbers; "dense" re-solves the whole
         panel system every step (the reference).
+    phi_gauge : {"paper", "infinity"}
+        Reading option: the additive constant of φ. "paper" (default) is
+        eqs. (12)–(13) as printed, whose constant moves with the geometry and
+        so enters dφ/dt at the point; "infinity" drops it (φ's constant fixed
+        far from the airfoil, as the Cauchy–Lagrange integral with a constant
+        f∞ assumes). See docs/paper_reproduction.md.
     dphi_sign : {+1, -1}
         Reading option: the sign of the dφ/dt term in the point's pressure
         (+1 is the DESIGN.md reading, -ρ dφ/dt).
@@ -119,6 +126,7 @@ class FlutterConfig:
     dt: float = 0.01
     pressure: str = "paper"
     solver: str = "fast"
+    phi_gauge: str = "paper"
     dphi_sign: int = 1
     speed: str = "gamma"
     force_scale: str = "tributary"
@@ -140,6 +148,7 @@ class FlutterConfig:
         object.__setattr__(self, "p_inf", _real("p_inf", self.p_inf))
         for name, allowed in (
             ("pressure", PRESSURE_MODELS),
+            ("phi_gauge", PHI_GAUGES),
             ("solver", SOLVERS),
             ("speed", SPEED_READINGS),
             ("force_scale", FORCE_SCALES),

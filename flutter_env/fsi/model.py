@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..aero.kernels import paper_constant
 from ..aero.panel import outward_node_normals
 from .config import FlutterConfig
 from .engines import make_engine, principal_value_speed
@@ -241,6 +242,11 @@ class FlutterModel:
         nodes = self.nodes_for(xi)
         need = self.compute_lift
         s = self.engine.evaluate(nodes, need_nodes=need)
+        if self.config.phi_gauge == "infinity":
+            shift = paper_constant(nodes, s.gamma).real  # O(n): one constant over the field
+            s.phi_points = s.phi_points - shift
+            if s.phi_nodes is not None:
+                s.phi_nodes = s.phi_nodes - shift
         dt = self.config.dt
         if prev is None:
             dpp = np.zeros(self.k)
