@@ -1,0 +1,35 @@
+# PPO hyperparameters for flutter-env, keyed by environment id.
+# Keys other than n_timesteps, n_envs, env_kwargs, normalize, eval_freq,
+# eval_episodes, policy and policy_kwargs go to stable_baselines3.PPO.
+AirfoilFlutter-v0:
+  n_timesteps: 30000
+  n_envs: 8
+  policy: MlpPolicy
+  policy_kwargs: {net_arch: [64, 64]}
+  normalize: {norm_obs: true, norm_reward: true}
+  eval_freq: 10000
+  eval_episodes: 3
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2
+AirfoilFlutterForcing-v0:
+  n_timesteps: 30000
+  n_envs: 8
+  policy: MlpPolicy
+  policy_kwargs: {net_arch: [64, 64]}
+  normalize: {norm_obs: true, norm_reward: true}
+  eval_freq: 10000
+  eval_episodes: 3
+  n_steps: 256
+  batch_size: 256
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2
