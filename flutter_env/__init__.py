@@ -12,6 +12,8 @@ __all__ = ["Airfoil", "GeometryError", "__version__"]
 # Gymnasium environments (Gymnasium >= 1.0 has no plugin entry points: register
 # on import). The entry point is a string, so the env module loads only on make.
 # Episode length: 400 control steps (= flutter_env.envs.DEFAULT_MAX_EPISODE_STEPS).
+# gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point") gives the
+# batched AirfoilFlutterVectorEnv (flutter_env/envs/vector.py).
 for _id, _kwargs in (
     ("AirfoilFlutter-v0", {"control": "damping"}),
     ("AirfoilFlutterForcing-v0", {"control": "forcing"}),
@@ -20,6 +22,7 @@ for _id, _kwargs in (
         _register(
             id=_id,
             entry_point="flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv",
+            vector_entry_point="flutter_env.envs.vector:AirfoilFlutterVectorEnv",
             kwargs=_kwargs,
             max_episode_steps=400,
         )

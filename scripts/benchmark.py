@@ -9,8 +9,10 @@ Sections:
 (b) cost per substep for n = 120, 240, 480, 960 (the paper default airfoil
     with P = 15, 30, 60, 120 points per interval) for both engines, with the
     growth exponent fitted between n = 240 and 960;
-(c) vector-env throughput, when flutter_env.envs provides a vector env
-    (skipped with a message otherwise);
+(c) vector-env throughput: the batched AirfoilFlutterVectorEnv
+    (gym.make_vec(..., vectorization_mode="vector_entry_point")) for
+    N = 1, 8, 64, 256 at n = 240, aggregate substeps/s and env steps/s,
+    against one single env in the same run;
 (d) the inviscid solve of AeroSandbox at the same n, when it is importable
     (skipped with a message otherwise; it is not a dependency).
 
@@ -22,6 +24,7 @@ block by block. BLAS runs single-threaded unless ``--threads`` says otherwise
     python scripts/benchmark.py            # full run (a few minutes)
     python scripts/benchmark.py --quick    # under 5 minutes
     python scripts/benchmark.py --json out.json --profile
+    python scripts/benchmark.py --sections c    # only the vector env
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ def _parse(argv=None):
     p.add_argument("--threads", type=int, default=1, help="BLAS threads (default 1; 0 leaves the library default)")
     p.add_argument("--profile", action="store_true", help="also print a cProfile summary of a step of each engine")
     p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (b) (n = 8 P)")
+    p.add_argument("--sections", default="abcd", help="which sections to run, e.g. 'c' (default: abcd)")
     return p.parse_args(argv)
 
 
@@ -146,33 +150,96 @@ def bench_scaling(quick: bool, sizes) -> dict:
 
 
 # -- (c) vector env -----------------------------------------------------------------------
-# When flutter_env.envs gains a vector env, time env.step on a batch of random
-# actions here. The env is looked up by name, as its API is not fixed yet.
 
 
-def bench_vector_env(quick: bool) -> dict:
-    """(c) vector-env throughput: skipped while flutter_env.envs has no vector env."""
-    try:
-        import flutter_env.envs as envs
-    except Exception as exc:  # noqa: BLE001
-        return {"skipped": f"flutter_env.envs cannot be imported ({exc})"}
-    names = [n for n in dir(envs) if "vector" in n.lower() or n.lower().startswith("vec")]
-    if not names:
-        return {"skipped": "flutter_env.envs has no vector env yet (nothing named *Vector* / vec*)"}
-    obj = getattr(envs, names[0])
-    num_envs = 8
-    try:
-        env = obj(num_envs=num_envs) if isinstance(obj, type) else obj(num_envs)
-        env.reset(seed=0)
-        steps = 20 if quick else 100
+def _single_env_rate(steps: int) -> tuple[float, float]:
+    """Control steps per second (wall, CPU) of one AirfoilFlutterEnv (damping, random actions)."""
+    from flutter_env.envs import AirfoilFlutterEnv
+
+    env = AirfoilFlutterEnv()
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    env.step(rng.uniform(-1, 1, 1))
+    t, c = time.perf_counter(), time.process_time()
+    for _ in range(steps):
+        env.step(rng.uniform(-1, 1, 1))
+    return steps / (time.perf_counter() - t), steps / (time.process_time() - c)
+
+
+def bench_vector_env(quick: bool, sizes=(1, 8, 64, 256)) -> dict:
+    """(c) throughput of the batched vector env (gym.make_vec(..., "vector_entry_point"))
+    for N envs at n = 240 (AirfoilFlutter-v0 defaults: U∞ = 1, 10 substeps per control
+    step, random actions), against one single env measured in the same run (before and
+    after the vector runs; the median of the two)."""
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401
+
+    single_steps = 20 if quick else 60
+    before = _single_env_rate(single_steps)
+    out = {"n": 240, "substeps": 10, "rows": []}
+    for N in sizes:
         t = time.perf_counter()
-        for _ in range(steps):
-            env.step(env.action_space.sample())
-        dt = time.perf_counter() - t
-        env.close()
-        return {"env": names[0], "num_envs": num_envs, "env_steps_per_s": num_envs * steps / dt}
-    except Exception as exc:  # noqa: BLE001
-        return {"skipped": f"{names[0]} found but could not be run generically ({type(exc).__name__}: {exc})"}
+        venv = gym.make_vec(
+            "AirfoilFlutter-v0", num_envs=N, vectorization_mode="vector_entry_point", max_episode_steps=None
+        )
+        venv.reset(seed=0)
+        setup = time.perf_counter() - t
+        solves0 = sum(e.model.engine.stats.evaluations for e in venv.unwrapped.envs)
+        rng = np.random.default_rng(0)
+        venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))  # warm-up
+        budget = (4.0 if quick else 12.0) * max(1.0, N / 64)  # seconds of stepping
+        steps, t, cpu = 0, time.perf_counter(), time.process_time()
+        while True:
+            venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+            steps += 1
+            el = time.perf_counter() - t
+            if el >= budget or steps >= 400:
+                break
+        env_steps = N * steps / el
+        env_steps_cpu = N * steps / (time.process_time() - cpu)
+        fallbacks = sum(e.model.engine.stats.evaluations for e in venv.unwrapped.envs) - solves0
+        out["rows"].append(
+            {
+                "num_envs": N,
+                "env_steps_per_s": env_steps,
+                "substeps_per_s": 10 * env_steps,
+                "env_steps_per_cpu_s": env_steps_cpu,
+                "vector_steps": steps,
+                "setup_s": setup,
+                "fallback_solves": int(fallbacks),
+            }
+        )
+        venv.close()
+    after = _single_env_rate(single_steps)
+    out["single_env_steps_per_s"] = float(np.median([before[0], after[0]]))
+    out["single_env_steps_per_cpu_s"] = float(np.median([before[1], after[1]]))
+    out["single_env_range"] = [before[0], after[0]]
+    return out
+
+
+def _print_vector(c: dict) -> None:
+    if "skipped" in c:
+        print("  " + c["skipped"])
+        return
+    s = c["single_env_steps_per_s"]
+    sc = c["single_env_steps_per_cpu_s"]
+    lo, hi = c["single_env_range"]
+    print(f"  n = {c['n']}, {c['substeps']} substeps per env step, AirfoilFlutter-v0 defaults, random actions")
+    print(
+        f"  single AirfoilFlutterEnv: {s:.1f} env steps/s = {10 * s:.0f} substeps/s wall"
+        f" (before/after: {lo:.1f}/{hi:.1f}); {10 * sc:.0f} substeps per CPU second"
+    )
+    print(
+        f"\n  {'N':>5} {'substeps/s':>11} {'env steps/s':>12} {'x single':>9}"
+        f" {'substeps/CPU s':>15} {'x single (CPU)':>15} {'setup s':>8} {'fallbacks':>10}"
+    )
+    for r in c["rows"]:
+        print(
+            f"  {r['num_envs']:5d} {r['substeps_per_s']:11.0f} {r['env_steps_per_s']:12.1f}"
+            f" {r['env_steps_per_s'] / s:9.2f} {10 * r['env_steps_per_cpu_s']:15.0f}"
+            f" {r['env_steps_per_cpu_s'] / sc:15.2f} {r['setup_s']:8.1f} {r['fallback_solves']:10d}"
+        )
 
 
 # -- (d) AeroSandbox ------------------------------------------------------------------------
@@ -231,40 +298,45 @@ def main(args) -> dict:
     res = {"machine": _machine(), "quick": bool(args.quick)}
     m = res["machine"]
     print(f"machine: {m['cpus']} CPUs, {m['platform']}, BLAS threads {m['blas_threads']}")
-    print("\n(a) substeps per second at n = 240 (FlutterModel.step, U∞ = 1)")
-    for lift in (True, False):
-        a = bench_ratio(args.quick, compute_lift=lift)
-        res["ratio" if lift else "ratio_no_lift"] = a
-        print("  with the lift history (φ at every node):" if lift else "  without it (compute_lift=False):")
-        print(f"    dense {a['dense_steps_per_s']:8.1f} steps/s  ({1e3 * a['dense_step_s']:.2f} ms)")
-        print(f"    fast  {a['fast_steps_per_s']:8.1f} steps/s  ({1e3 * a['fast_step_s']:.3f} ms)")
-        print(
-            f"    fast / dense = {a['ratio']:.1f}x (wall; per-block range {a['ratio_range'][0]:.1f}-"
-            f"{a['ratio_range'][1]:.1f}), {a['ratio_cpu']:.1f}x (CPU time)"
-        )
-    print("\n(b) cost per substep against n")
-    sizes = [int(s) for s in args.sizes.split(",")]
-    b = bench_scaling(args.quick, sizes)
-    res["scaling"] = b
-    print(f"\n  {'n':>5} {'dense ms':>10} {'fast ms':>9} {'ratio':>7} {'setup dense s':>14} {'setup fast s':>13}")
-    for i, n in enumerate(b["n"]):
-        d, f = b["dense_step_s"][i], b["fast_step_s"][i]
-        sd, sf = b["dense_setup_s"][i], b["fast_setup_s"][i]
-        print(f"  {n:5d} {1e3 * d:10.2f} {1e3 * f:9.3f} {d / f:7.1f} {sd:14.3f} {sf:13.3f}")
-    for eng in ("dense", "fast"):
-        if f"{eng}_exponent_240_960" in b:
+    sections = set(args.sections)
+    if "a" in sections:
+        print("\n(a) substeps per second at n = 240 (FlutterModel.step, U∞ = 1)")
+        for lift in (True, False):
+            a = bench_ratio(args.quick, compute_lift=lift)
+            res["ratio" if lift else "ratio_no_lift"] = a
+            print("  with the lift history (φ at every node):" if lift else "  without it (compute_lift=False):")
+            print(f"    dense {a['dense_steps_per_s']:8.1f} steps/s  ({1e3 * a['dense_step_s']:.2f} ms)")
+            print(f"    fast  {a['fast_steps_per_s']:8.1f} steps/s  ({1e3 * a['fast_step_s']:.3f} ms)")
             print(
-                f"  {eng}: cost ~ n^{b[f'{eng}_exponent_240_960']:.2f} between n = 240 and 960"
-                f" (least squares over n >= 240: n^{b[f'{eng}_exponent_fit']:.2f})"
+                f"    fast / dense = {a['ratio']:.1f}x (wall; per-block range {a['ratio_range'][0]:.1f}-"
+                f"{a['ratio_range'][1]:.1f}), {a['ratio_cpu']:.1f}x (CPU time)"
             )
-    print("\n(c) vector-env throughput")
-    c = bench_vector_env(args.quick)
-    res["vector_env"] = c
-    print("  " + (c["skipped"] if "skipped" in c else f"{c['env']}: {c['env_steps_per_s']:.0f} env steps/s"))
-    print("\n(d) AeroSandbox inviscid solve")
-    d = bench_aerosandbox(args.quick)
-    res["aerosandbox"] = d
-    print("  " + (d["skipped"] if "skipped" in d else f"n = {d['n']}: {1e3 * d['solve_s']:.1f} ms per solve"))
+    if "b" in sections:
+        print("\n(b) cost per substep against n")
+        sizes = [int(s) for s in args.sizes.split(",")]
+        b = bench_scaling(args.quick, sizes)
+        res["scaling"] = b
+        print(f"\n  {'n':>5} {'dense ms':>10} {'fast ms':>9} {'ratio':>7} {'setup dense s':>14} {'setup fast s':>13}")
+        for i, n in enumerate(b["n"]):
+            d, f = b["dense_step_s"][i], b["fast_step_s"][i]
+            sd, sf = b["dense_setup_s"][i], b["fast_setup_s"][i]
+            print(f"  {n:5d} {1e3 * d:10.2f} {1e3 * f:9.3f} {d / f:7.1f} {sd:14.3f} {sf:13.3f}")
+        for eng in ("dense", "fast"):
+            if f"{eng}_exponent_240_960" in b:
+                print(
+                    f"  {eng}: cost ~ n^{b[f'{eng}_exponent_240_960']:.2f} between n = 240 and 960"
+                    f" (least squares over n >= 240: n^{b[f'{eng}_exponent_fit']:.2f})"
+                )
+    if "c" in sections:
+        print("\n(c) vector-env throughput")
+        c = bench_vector_env(args.quick)
+        res["vector_env"] = c
+        _print_vector(c)
+    if "d" in sections:
+        print("\n(d) AeroSandbox inviscid solve")
+        d = bench_aerosandbox(args.quick)
+        res["aerosandbox"] = d
+        print("  " + (d["skipped"] if "skipped" in d else f"n = {d['n']}: {1e3 * d['solve_s']:.1f} ms per solve"))
     res["total_s"] = time.perf_counter() - t0
     print(f"\ntotal {res['total_s']:.0f} s")
     if args.profile:

@@ -2,7 +2,9 @@
 
 ``AirfoilFlutter-v0`` (damping control) and ``AirfoilFlutterForcing-v0``
 (force control) are registered by ``import flutter_env``; see
-:class:`AirfoilFlutterEnv` for the spaces, rewards and arguments.
+:class:`AirfoilFlutterEnv` for the spaces, rewards and arguments, and
+:class:`AirfoilFlutterVectorEnv` (their ``vector_entry_point``) for N envs
+stepped as one batch.
 """
 
 from .airfoil_flutter import (
@@ -14,6 +16,7 @@ from .airfoil_flutter import (
     AirfoilFlutterEnv,
 )
 from .control import ObservationScales, OperatingPoint, operating_point
+from .vector import AirfoilFlutterVectorEnv, make_sb3_vec_env
 
 __all__ = [
     "DEFAULT_C_MAX",
@@ -22,7 +25,9 @@ __all__ = [
     "DEFAULT_SUBSTEPS",
     "DEFAULT_U_INF",
     "AirfoilFlutterEnv",
+    "AirfoilFlutterVectorEnv",
     "ObservationScales",
     "OperatingPoint",
+    "make_sb3_vec_env",
     "operating_point",
 ]

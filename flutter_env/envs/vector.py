@@ -1,0 +1,718 @@
+"""A batched vector env of N airfoils (the ``vector_entry_point`` of
+``AirfoilFlutter-v0`` and ``AirfoilFlutterForcing-v0``) and an adapter to
+stable-baselines3's VecEnv interface.
+
+:class:`AirfoilFlutterVectorEnv` steps N copies of :class:`AirfoilFlutterEnv`
+(same arguments, per-env seeds and per-env U∞ / E draws) in one set of array
+operations per substep: the forces (rods, the paper pressure, the commanded
+force), the leapfrog update, the flow solve of all N deformed contours by
+:class:`~flutter_env.fsi.batched.BatchedFastEngine` (one call of each pair
+kernel on the N pair lists, batched Woodbury solves against the shared
+undeformed factorisation, batched φ), dφ/dt, the lift quadrature, the model's
+checks and the admissible set; then the rewards, observations and infos of
+the control step as arrays.
+
+What still loops over environments, and when:
+
+* reset (a new episode's start state, operating point, parameter draws): per
+  env, through the env's own :class:`AirfoilFlutterEnv` (so the starts are the
+  single env's, seed for seed);
+* the flow solve of an env whose batched update the guard does not accept
+  (capacitance condition, backward error, a cusp, or an undisplaced point):
+  that env alone is solved by its own exact :class:`FastEngine` (which then
+  refines, uses its second factorisation or rebases, as the single env would);
+* the message of a termination (the model's and the admissible set's words,
+  formatted by their own code) and the control-step summary (mean lift,
+  force, power, cost) of an env that terminated within the step;
+* observation noise (drawn from each env's own ``np_random``, when
+  ``observation_noise > 0``);
+* configurations the batched engine does not cover (``solver="dense"``,
+  ``pressure="bernoulli"``, ``speed`` other than ``"gamma"``): then every
+  substep is each env's own ``FlutterModel.step`` (correct, not fast).
+
+The trajectories equal N single envs' with the same seeds to rounding
+(tests/test_vector_env.py).
+
+Autoreset: ``AutoresetMode.NEXT_STEP`` (Gymnasium's default). The step after
+an episode ends resets that env (its action is ignored) and returns the new
+episode's first observation, reward 0, terminated = truncated = False and
+the reset's info. ``reset(options={"reset_mask": mask})`` resets only the
+envs of the mask (the others keep their state and get no info).
+Truncation by ``max_episode_steps`` (the registered 400, passed by
+``gym.make_vec``) is done here, as the TimeLimit wrapper does for one env.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..fsi import ModelState, SimulationError
+from ..fsi.batched import BatchedFastEngine
+from ..fsi.fast import FastEngine
+from . import control as ctl
+from .airfoil_flutter import DEFAULT_MAX_EPISODE_STEPS, AirfoilFlutterEnv, _classify
+
+__all__ = ["AirfoilFlutterVectorEnv", "SB3VecEnvAdapter", "make_sb3_vec_env"]  # noqa: F822 (SB3VecEnvAdapter: lazy)
+
+
+def _masked(info: dict, key: str, values, mask: np.ndarray) -> None:
+    info[key] = values
+    info["_" + key] = mask.copy()
+
+
+class AirfoilFlutterVectorEnv(VectorEnv):
+    """N airfoil-flutter envs stepped together (see the module docstring).
+
+    Parameters
+    ----------
+    num_envs : int
+    max_episode_steps : int or None
+        Truncate an episode after this many control steps (None: never).
+    **kwargs
+        Arguments of :class:`AirfoilFlutterEnv`, the same for every env
+        (``render_mode`` must be None).
+    """
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = DEFAULT_MAX_EPISODE_STEPS, **kwargs):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
+        if kwargs.get("render_mode") is not None:
+            raise ValueError("the vector env does not render; make single envs for frames")
+        if max_episode_steps is not None and (isinstance(max_episode_steps, bool) or max_episode_steps < 1):
+            raise ValueError(f"max_episode_steps must be None or an integer >= 1, got {max_episode_steps!r}")
+        self.num_envs = N = int(num_envs)
+        self.max_episode_steps = None if max_episode_steps is None else int(max_episode_steps)
+        self.envs = [AirfoilFlutterEnv(**kwargs) for _ in range(N)]
+        e0 = self.envs[0]
+        self.render_mode = None
+        self.single_observation_space = e0.observation_space
+        self.single_action_space = e0.action_space
+        self.observation_space = batch_space(e0.observation_space, N)
+        self.action_space = batch_space(e0.action_space, N)
+        cfg = e0.config
+        self.config = cfg
+        self.control = e0.control
+        self.substeps = e0.substeps
+        self.k = k = e0.n_points
+        self.scales = e0.scales
+        self.F_max = e0.F_max
+        self.c_max = e0.c_max
+        self.tangential = e0.tangential
+        self.limit = e0.observation_limit
+        self.include_lift_gain = e0.include_lift_gain
+        self.noise = e0.observation_noise
+        self.weight = e0.control_cost_weight
+        self.penalty = e0.termination_penalty
+        self.batched = cfg.solver == "fast" and cfg.pressure == "paper" and cfg.speed == "gamma"
+        # geometry, the same in every env
+        base = cfg.airfoil.nodes.copy()
+        self._base = base
+        self._n1 = base.size
+        self._moving = np.asarray(cfg.moving_indices)
+        i = cfg.half_width
+        self._hw = i
+        self._lo = base[self._moving - i]
+        self._hi = base[self._moving + i]
+        self._rest = cfg.rest_lengths
+        self._bound = cfg.displacement_bound
+        self._xi_star = base[self._moving].copy()
+        self._dt, self._mass, self._rho = cfg.dt, cfg.mass, cfg.rho
+        self._rot = np.exp(-1j * cfg.alpha)
+        self._engine = None  # BatchedFastEngine, built at the first reset (from env 0's model)
+        # per-env state
+        n1 = self._n1
+        self._xi = np.tile(self._xi_star, (N, 1))
+        self._v = np.zeros((N, k), dtype=complex)
+        self._gamma = np.zeros((N, n1))
+        self._phi_nodes = np.zeros((N, n1))
+        self._phi_pts = np.zeros((N, k))
+        self._dphi_pts = np.zeros((N, k))
+        self._dphi_nodes = np.zeros((N, n1))
+        self._lift = np.zeros(N)
+        self._nstep = np.zeros(N, dtype=np.int64)
+        self._U = np.full(N, cfg.U_inf)
+        self._E = np.full(N, cfg.E)
+        self._f_inf = np.zeros(N)
+        self._phi_eq = np.zeros((N, k))
+        self._steady = np.ones(N)
+        self._t0 = np.zeros(N)
+        self._lift_sum = np.zeros(N)
+        self._lift_count = np.zeros(N, dtype=np.int64)
+        self._last_gain = np.zeros(N)
+        self._elapsed = np.zeros(N, dtype=np.int64)
+        self._autoreset = np.zeros(N, dtype=bool)
+        self._was_reset = False
+
+    # -- reset ----------------------------------------------------------------------
+
+    def _seeds(self, seed):
+        if seed is None:
+            return [None] * self.num_envs
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            return [int(seed) + j for j in range(self.num_envs)]
+        seeds = list(seed)
+        if len(seeds) != self.num_envs:
+            raise ValueError(f"seed must be None, an int or a list of {self.num_envs} seeds, got {seed!r}")
+        return seeds
+
+    def _load(self, j: int) -> dict:
+        """Copy env j's state (after its reset) into the arrays; its reset info."""
+        env = self.envs[j]
+        st, op = env.model.state, env.op
+        if self.batched and self._engine is None:
+            engine = env.model.engine
+            if not isinstance(engine, FastEngine):
+                self.batched = False
+            else:
+                disp = env.model.nodes_for(self._xi_star + 0.5 * self._bound * op.inward_normal)
+                changed = np.flatnonzero(disp != self._base)
+                try:
+                    self._engine = BatchedFastEngine(engine, changed, self.num_envs)
+                except ValueError:
+                    self.batched = False
+        self._xi[j] = st.xi
+        self._v[j] = st.v_half
+        self._gamma[j] = st.gamma
+        self._phi_nodes[j] = st.phi_nodes
+        self._phi_pts[j] = st.phi_points
+        self._dphi_pts[j] = st.dphi_dt_points
+        self._dphi_nodes[j] = 0.0 if st.dphi_dt_nodes is None else st.dphi_dt_nodes
+        self._lift[j] = st.lift
+        self._nstep[j] = st.n
+        cfg = env.model.config
+        self._U[j], self._E[j] = cfg.U_inf, cfg.E
+        self._f_inf[j] = 0.5 * cfg.U_inf**2 + cfg.p_inf / cfg.rho
+        self._phi_eq[j] = op.phi_eq
+        self._steady[j] = op.steady_lift
+        self._t0[j] = st.t
+        self._lift_sum[j] = 0.0
+        self._lift_count[j] = 0
+        self._last_gain[j] = env._last_gain
+        self._elapsed[j] = 0
+        self._autoreset[j] = False
+        if self._engine is not None:
+            self._engine.set_free_stream(j, cfg.U_inf)
+        return env._info(
+            st, st.lift, env._last_gain, np.zeros(self.k, dtype=complex), np.zeros(self.k), np.zeros(self.k)
+        )
+
+    def _reset_envs(self, idx, seeds, options):
+        """Reset the envs ``idx``; their first observations (the env's own, noise
+        included) in a (N, obs) array (other rows 0), the stacked infos, the mask."""
+        infos = [None] * self.num_envs
+        obs = np.zeros((self.num_envs,) + self.single_observation_space.shape, dtype=np.float32)
+        for j in idx:
+            obs[j], _ = self.envs[j].reset(seed=seeds[j], options=options)
+            infos[j] = self._load(j)
+            infos[j]["episode_mean_lift_gain"] = 0.0
+        mask = np.zeros(self.num_envs, dtype=bool)
+        mask[list(idx)] = True
+        return obs, self._stack_infos(infos, mask), mask
+
+    def reset(self, *, seed=None, options=None):
+        """Reset every env (or those of ``options["reset_mask"]``); ``seed``: None,
+        an int (env j gets seed + j) or a list of per-env seeds."""
+        options = {} if options is None else dict(options)
+        mask = options.pop("reset_mask", None)
+        seeds = self._seeds(seed)
+        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            super().reset(seed=int(seed))
+        if mask is None:
+            idx = range(self.num_envs)
+        else:
+            mask = np.asarray(mask, dtype=bool)
+            if mask.shape != (self.num_envs,):
+                raise ValueError(f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}")
+            if not self._was_reset and not mask.all():
+                raise ValueError("the first reset must reset every env (reset_mask all True)")
+            idx = np.flatnonzero(mask).tolist()
+        obs_r, info, reset = self._reset_envs(idx, seeds, options or None)
+        self._was_reset = True
+        obs = self._observations(np.zeros(self.num_envs, dtype=bool))
+        obs[reset] = obs_r[reset]
+        return obs, info
+
+    # -- step -------------------------------------------------------------------------
+
+    def _controls(self, actions):
+        a = np.asarray(actions, dtype=float)
+        shape = (self.num_envs,) + self.single_action_space.shape
+        if a.shape != shape:
+            raise ValueError(f"actions must have shape {shape}, got {a.shape}")
+        if not np.all(np.isfinite(a)) or np.any(np.abs(a) > 1.0):
+            raise ValueError("actions must be finite and lie in [-1, 1]")
+        N, k = self.num_envs, self.k
+        if self.control == "damping":
+            return ctl.damping_from_action(a, self.c_max), None, a
+        op = self.envs[0].nominal  # the actuator axes are geometric: the same for every env and U
+        if self.tangential:
+            a2 = a.reshape(N, k, 2)
+            F = self.F_max * (a2[:, :, 0] * op.inward_normal + a2[:, :, 1] * op.tangent)
+        else:
+            F = self.F_max * a * op.inward_normal
+        return np.zeros((N, k)), F, a
+
+    def _nodes(self, xi):
+        z = np.repeat(self._base[None, :], xi.shape[0], axis=0)
+        i = self._hw
+        for p, d in enumerate(self._moving):
+            x = xi[:, p]
+            z[:, d] = x
+            if i > 1:
+                f = np.arange(1, i) / i
+                z[:, d - i + 1 : d] = self._lo[p] + (x[:, None] - self._lo[p]) * f
+                z[:, d + 1 : d + i] = x[:, None] + (self._hi[p] - x[:, None]) * f
+        return z
+
+    def _force(self, xi, nodes, gamma, dphi, force):
+        """FlutterModel.total_force, batched (same arithmetic)."""
+        cfg = self.config
+        E = self._E[:, None]
+        F = np.zeros(xi.shape, dtype=complex)
+        for j, zj in enumerate((self._lo, self._hi)):
+            d = zj - xi
+            r = np.abs(d)
+            F += E * (r / self._rest[:, j] - 1.0) * d / r
+        dm = self._moving
+        a = nodes[:, dm] - nodes[:, dm - 1]
+        b = nodes[:, dm + 1] - nodes[:, dm]
+        la, lb = np.abs(a), np.abs(b)
+        if cfg.normal == "bisector":
+            s = -1j * (a / la + b / lb)
+            n_in = s / np.abs(s)
+        elif cfg.normal == "chord":
+            c = self._hi - self._lo
+            n_in = np.broadcast_to(-1j * c / np.abs(c), xi.shape)
+        else:
+            n_in = np.broadcast_to(self.envs[0].model._undeformed_inward, xi.shape)
+        if cfg.force_scale == "tributary":
+            ell = 0.5 * (la + lb)
+        elif cfg.force_scale == "c3_chord2":
+            ell = np.full(xi.shape, 8.0)
+        else:
+            ell = np.full(xi.shape, 1.0)
+        speed = np.abs(gamma[:, dm])
+        p = cfg.rho * (0.5 * speed**2 - cfg.dphi_sign * dphi + self._f_inf[:, None])
+        F = F + p * n_in * ell
+        if force is not None:
+            F = F + force
+        return F
+
+    def _state(
+        self, j: int, xi=None, v=None, gamma=None, phi_pts=None, dphi=None, phi_nodes=None, dpn=None, lift=None, n=None
+    ):
+        """Env j's ModelState from the arrays (or from the given new values)."""
+        n = int(self._nstep[j]) if n is None else int(n)
+        return ModelState(
+            t=n * self._dt,
+            n=n,
+            xi=(self._xi[j] if xi is None else xi).copy(),
+            v_half=(self._v[j] if v is None else v).copy(),
+            gamma=(self._gamma[j] if gamma is None else gamma).copy(),
+            phi_points=(self._phi_pts[j] if phi_pts is None else phi_pts).copy(),
+            dphi_dt_points=(self._dphi_pts[j] if dphi is None else dphi).copy(),
+            phi_nodes=(self._phi_nodes[j] if phi_nodes is None else phi_nodes).copy(),
+            dphi_dt_nodes=(self._dphi_nodes[j] if dpn is None else dpn).copy(),
+            lift=float(self._lift[j] if lift is None else lift),
+        )
+
+    def _substep_loop_model(self, active, c, F):
+        """The per-env path (configurations the batched engine does not cover): one
+        FlutterModel.step per env and substep. Returns what _substep returns."""
+        N = self.num_envs
+        ok_new = np.zeros(N, dtype=bool)
+        fail = {}
+        for j in np.flatnonzero(active):
+            model = self.envs[j].model
+            model.state = self._state(j)
+            try:
+                new = model.step(damping=None if F is not None else c[j], force=None if F is None else F[j])
+            except SimulationError as exc:
+                fail[j] = (_classify(exc), str(exc))
+                continue
+            except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
+                fail[j] = ("solver_error", f"{type(exc).__name__}: {exc}")
+                continue
+            ok_new[j] = True
+            self._put(j, new)
+        return ok_new, fail
+
+    def _put(self, j, st: ModelState):
+        self._xi[j], self._v[j], self._gamma[j] = st.xi, st.v_half, st.gamma
+        self._phi_pts[j], self._dphi_pts[j] = st.phi_points, st.dphi_dt_points
+        self._phi_nodes[j], self._dphi_nodes[j] = st.phi_nodes, st.dphi_dt_nodes
+        self._lift[j], self._nstep[j] = st.lift, st.n
+
+    def _substep(self, active, c, F):
+        """One leapfrog substep of the active envs, in place. Returns (ok, fail):
+        ok (N,) True where the env advanced to an admissible state; fail {j: (reason,
+        message)} for the active envs that terminate (their state stays)."""
+        if not self.batched:
+            ok, fail = self._substep_loop_model(active, c, F)
+        else:
+            ok, fail = self._substep_batched(active, c, F)
+        # the admissible set (AdmissibleSet.contains, batched)
+        sc = self.scales
+        lim = self.limit
+        v = self._v / sc.velocity
+        inside = (
+            np.isfinite(self._lift)
+            & np.all(np.abs(v.real) <= lim, axis=1)
+            & np.all(np.abs(v.imag) <= lim, axis=1)
+            & np.all(np.abs((self._phi_pts - self._phi_eq) / sc.phi) <= lim, axis=1)
+            & np.all(np.abs(self._dphi_pts / sc.dphi_dt) <= lim, axis=1)
+        )
+        for j in np.flatnonzero(ok & ~inside):
+            env = self.envs[j]
+            why = ctl.admissibility(self._state(j), env.op, sc, lim) or (
+                f"observation_limit: a scaled quantity is at the limit ±{lim:g} at t = {self._nstep[j] * self._dt:.6g}"
+            )
+            fail[j] = (why.split(":", 1)[0], why)
+            ok[j] = False
+        return ok, fail
+
+    def _substep_batched(self, active, c, F):
+        dt, m = self._dt, self._mass
+        prev = self._snapshot()  # the old arrays themselves: this path makes new ones
+        xi, v = self._xi, self._v
+        nodes = self._nodes(xi)
+        Ft = self._force(xi, nodes, self._gamma, self._dphi_pts, F)
+        h = 0.5 * dt * c / m
+        v_new = np.where((self._nstep == 0)[:, None], v + 0.5 * dt * Ft / m, (v * (1.0 - h) + dt * Ft / m) / (1.0 + h))
+        xi_new = xi + dt * v_new
+        nodes_new = self._nodes(xi_new)
+        gamma, phi, ok = self._engine.evaluate(nodes_new)
+        fail = {}
+        for j in np.flatnonzero(active & ~ok):  # the exact single path for the refused few
+            try:
+                s = self.envs[j].model.engine.evaluate(nodes_new[j], need_nodes=True)
+            except (np.linalg.LinAlgError, FloatingPointError, ValueError) as exc:
+                fail[j] = ("solver_error", f"{type(exc).__name__}: {exc}")
+                continue
+            gamma[j], phi[j] = s.gamma, s.phi_nodes
+        phi_pts = phi[:, self._moving]
+        dpp = (phi_pts - self._phi_pts) / dt
+        dpn = (phi - self._phi_nodes) / dt
+        f = 0.5 * gamma**2 - dpn
+        dz = np.diff(nodes_new, axis=1) * self._rot
+        lift = self._rho * np.sum(0.5 * (f[:, :-1] + f[:, 1:]) * dz.real, axis=1)
+        # the model's checks (FlutterModel._check)
+        good = (
+            np.all(np.isfinite(xi_new), axis=1)
+            & np.all(np.isfinite(gamma), axis=1)
+            & np.all(np.isfinite(v_new), axis=1)
+            & np.all(np.abs(xi_new - self._xi_star) <= self._bound, axis=1)
+        )
+        for j, zj in enumerate((self._lo, self._hi)):
+            good &= np.all(np.abs(zj - xi_new) / self._rest[:, j] >= 0.05, axis=1)
+        for j in np.flatnonzero(active & ~good):
+            if j in fail:
+                continue
+            st = self._state(
+                j, xi_new[j], v_new[j], gamma[j], phi_pts[j], dpp[j], phi[j], dpn[j], lift[j], self._nstep[j] + 1
+            )
+            try:
+                self.envs[j].model._check(st)
+                fail[j] = ("simulation_error", "the batched check and the model's disagree")
+            except SimulationError as exc:
+                fail[j] = (_classify(exc), str(exc))
+        ok = active.copy()
+        if fail:
+            ok[list(fail)] = False
+        self._xi, self._v, self._gamma = xi_new, v_new, gamma
+        self._phi_pts, self._dphi_pts, self._phi_nodes, self._dphi_nodes = phi_pts, dpp, phi, dpn
+        self._lift = lift
+        self._nstep = self._nstep + 1
+        if not active.all():
+            self._restore(~active, prev)  # inactive envs keep their state (failed ones: the caller)
+        return ok, fail
+
+    def _restore(self, mask, saved):
+        for name, old in zip(self._STATE, saved, strict=True):
+            getattr(self, name)[mask] = old[mask]
+
+    _STATE = ("_xi", "_v", "_gamma", "_phi_pts", "_dphi_pts", "_phi_nodes", "_dphi_nodes", "_lift", "_nstep")
+
+    def _snapshot(self):
+        """The state arrays: references on the batched path (which replaces them
+        by new arrays each substep), copies on the per-env path (which writes in place)."""
+        if self.batched:
+            return tuple(getattr(self, name) for name in self._STATE)
+        return tuple(getattr(self, name).copy() for name in self._STATE)
+
+    def step(self, actions):
+        if not self._was_reset:
+            from gymnasium.error import ResetNeeded
+
+            raise ResetNeeded("call reset() before step()")
+        N, S, k = self.num_envs, self.substeps, self.k
+        c, F, _ = self._controls(actions)
+        resetting = self._autoreset.copy()
+        active = ~resetting
+        start_n0 = self._nstep == 0
+        v_start = self._v.copy()
+        lifts = np.zeros((N, S))
+        vh = np.zeros((N, S + 1, k), dtype=complex)
+        vh[:, 0] = v_start
+        n_done = np.zeros(N, dtype=np.int64)
+        reason = np.full(N, None, dtype=object)
+        message = np.full(N, None, dtype=object)
+        with np.errstate(all="ignore"):
+            for s in range(S):
+                if not active.any():
+                    break
+                saved = self._snapshot()
+                ok, fail = self._substep(active, c, F)
+                failed = active & ~ok
+                if failed.any():
+                    self._restore(failed, saved)  # end at the last admissible substep
+                    for j in np.flatnonzero(failed):
+                        reason[j], message[j] = fail[j]
+                lifts[ok, s] = self._lift[ok]
+                vh[ok, s + 1] = self._v[ok]
+                n_done[ok] += 1
+                active = ok
+        terminated = (reason != None) & ~resetting  # noqa: E711
+        # the control-step summary, batched for the envs that ran all substeps
+        full = ~resetting & (n_done == S)
+        mean_lift = np.where(n_done > 0, 0.0, self._lift)
+        mean_force = np.zeros((N, k), dtype=complex)
+        mean_power = np.zeros((N, k))
+        cost = np.zeros(N)
+        if full.any():
+            mean_lift[full] = lifts[full].mean(axis=1)
+            vhf = vh[full]
+            vc = 0.5 * (vhf[:, :-1] + vhf[:, 1:])
+            n0 = start_n0[full]
+            vc[n0, 0] = vhf[n0, 0]
+            app = -c[full][:, None, :] * vc if F is None else np.broadcast_to(F[full][:, None, :], vc.shape)
+            mean_force[full] = app.mean(axis=1)
+            mean_power[full] = (np.conj(app) * vc).real.mean(axis=1)
+            cost[full] = (app.real**2 + app.imag**2).reshape(app.shape[0], -1).mean(axis=1) / self.F_max**2
+        for j in np.flatnonzero(~resetting & ~full & (n_done > 0)):
+            nd = n_done[j]
+            mean_lift[j] = float(np.mean(lifts[j, :nd]))
+            vv = vh[j, : nd + 1]
+            vc = 0.5 * (vv[:-1] + vv[1:])
+            if start_n0[j]:
+                vc[0] = vv[0]
+            app = -c[j] * vc if F is None else np.broadcast_to(F[j], vc.shape)
+            mean_force[j] = app.mean(axis=0)
+            mean_power[j] = (np.conj(app) * vc).real.mean(axis=0)
+            cost[j] = float((app.real**2 + app.imag**2).mean()) / self.F_max**2
+        gain = (mean_lift - self._steady) / np.abs(self._steady)
+        reward = gain - self.weight * cost
+        reward = np.where(terminated, reward - self.penalty, reward)
+        step_sum = np.where(n_done == S, lifts.sum(axis=1), 0.0)
+        for j in np.flatnonzero(~resetting & (n_done < S) & (n_done > 0)):
+            step_sum[j] = float(np.sum(lifts[j, : n_done[j]]))
+        stepped = ~resetting
+        self._lift_sum[stepped] += step_sum[stepped]
+        self._lift_count[stepped] += n_done[stepped]
+        self._last_gain[stepped] = gain[stepped]
+        self._elapsed[stepped] += 1
+        truncated = stepped & (
+            np.zeros(N, dtype=bool) if self.max_episode_steps is None else self._elapsed >= self.max_episode_steps
+        )
+        obs = self._observations(stepped)
+        # info
+        cnt = np.maximum(self._lift_count, 1)
+        ep_gain = np.where(self._lift_count > 0, (self._lift_sum / cnt - self._steady) / np.abs(self._steady), 0.0)
+        info = {}
+        if stepped.any():
+            xi = self._xi
+            fields = {
+                "lift": mean_lift,
+                "lift_gain": gain,
+                "steady_lift": self._steady.copy(),
+                "displacement": xi - self._xi_star,
+                "velocity": self._v.copy(),
+                "phi": self._phi_pts.copy(),
+                "dphi_dt": self._dphi_pts.copy(),
+                "force": mean_force,
+                "damping": c.copy() if F is None else np.zeros((N, k)),
+                "actuator_power": mean_power,
+                "U_inf": self._U.copy(),
+                "E": self._E.copy(),
+                "time": self._nstep * self._dt - self._t0,
+                "reward_lift": gain,
+                "reward_control": -self.weight * cost,
+                "episode_mean_lift_gain": ep_gain,
+            }
+            for key, val in fields.items():
+                _masked(info, key, val, stepped)
+            if terminated.any():
+                _masked(info, "termination_reason", np.where(terminated, reason, None), terminated)
+                _masked(info, "termination_message", np.where(terminated, message, None), terminated)
+        rewards = np.where(resetting, 0.0, reward)
+        if resetting.any():
+            idx = np.flatnonzero(resetting).tolist()
+            obs_r, rinfo, _ = self._reset_envs(idx, [None] * N, None)
+            obs[resetting] = obs_r[resetting]
+            for key, val in rinfo.items():
+                if key.startswith("_"):
+                    continue
+                if key in info:
+                    msk = rinfo["_" + key].reshape((N,) + (1,) * (np.ndim(val) - 1))
+                    info[key] = np.where(msk, val, info[key])
+                    info["_" + key] = info["_" + key] | rinfo["_" + key]
+                else:
+                    info[key] = val
+                    info["_" + key] = rinfo["_" + key]
+        terminated = terminated & stepped
+        self._autoreset = terminated | truncated
+        return obs, rewards, terminated, truncated, info
+
+    # -- helpers --------------------------------------------------------------------
+
+    def _observations(self, noisy: np.ndarray) -> np.ndarray:
+        """The observations (AirfoilFlutterEnv._observation, batched); noise only
+        in the rows ``noisy``, from each env's own generator, as the single env draws it."""
+        sc = self.scales
+        d = (self._xi - self._xi_star) / sc.displacement
+        v = self._v / sc.velocity
+        phi = (self._phi_pts - self._phi_eq) / sc.phi
+        dphi = self._dphi_pts / sc.dphi_dt
+        per = np.stack([d.real, d.imag, v.real, v.imag, phi, dphi], axis=2).reshape(self.num_envs, -1)
+        if self.include_lift_gain:
+            g = np.clip(self._last_gain / sc.lift_gain, -self.limit, self.limit)
+            per = np.concatenate([per, g[:, None]], axis=1)
+        if self.noise > 0:
+            low, high = self.envs[0]._obs_low, self.envs[0]._obs_high
+            for j in np.flatnonzero(noisy):
+                env = self.envs[j]
+                per[j] = np.clip(per[j] + self.noise * env.np_random.standard_normal(per.shape[1]), low, high)
+        return per.astype(np.float32)
+
+    def _stack_infos(self, infos: list, mask: np.ndarray) -> dict:
+        out = {}
+        ref = next((x for x in infos if x is not None), None)
+        if ref is None:
+            return out
+        for key, val in ref.items():
+            arr = np.asarray(val)
+            buf = np.zeros((self.num_envs,) + arr.shape, dtype=arr.dtype)
+            for j, x in enumerate(infos):
+                if x is not None:
+                    buf[j] = x[key]
+            out[key] = buf
+            out["_" + key] = mask.copy()
+        return out
+
+    def close_extras(self, **kwargs):
+        for env in self.envs:
+            env.close()
+
+
+# -- stable-baselines3 --------------------------------------------------------------
+
+
+def _sb3_base():
+    from stable_baselines3.common.vec_env import VecEnv
+
+    return VecEnv
+
+
+def _make_adapter_class():
+    VecEnv = _sb3_base()
+
+    class _Adapter(VecEnv):
+        """stable-baselines3's VecEnv over an :class:`AirfoilFlutterVectorEnv`.
+
+        SB3 resets a finished env at once and returns its new first observation,
+        with the last one in ``infos[j]["terminal_observation"]`` and
+        ``infos[j]["TimeLimit.truncated"]``; here that is a masked reset of the
+        finished envs right after the step (``reset_mask``), so the vector env's
+        own NEXT_STEP autoreset never fires.
+        """
+
+        def __init__(self, vector_env: AirfoilFlutterVectorEnv):
+            self.venv = vector_env
+            super().__init__(vector_env.num_envs, vector_env.single_observation_space, vector_env.single_action_space)
+            self._actions = None
+
+        def reset(self):
+            seeds = self._seeds
+            seed = None if all(s is None for s in seeds) else seeds
+            opts = self._options[0] if self._options and self._options[0] else None
+            obs, info = self.venv.reset(seed=seed, options=opts)
+            self.reset_infos = _unstack(info, self.num_envs)
+            self._reset_seeds()
+            self._reset_options()
+            return obs
+
+        def step_async(self, actions):
+            self._actions = np.asarray(actions)
+
+        def step_wait(self):
+            obs, rew, term, trunc, info = self.venv.step(self._actions)
+            done = term | trunc
+            infos = _unstack(info, self.num_envs)
+            for j in np.flatnonzero(done):
+                infos[j]["terminal_observation"] = obs[j].copy()
+                infos[j]["TimeLimit.truncated"] = bool(trunc[j] and not term[j])
+            if done.any():
+                obs_r, rinfo = self.venv.reset(options={"reset_mask": done})
+                obs = obs.copy()
+                obs[done] = obs_r[done]
+                rin = _unstack(rinfo, self.num_envs)
+                for j in np.flatnonzero(done):
+                    self.reset_infos[j] = rin[j]
+            return obs, rew.astype(np.float32), done, infos
+
+        def close(self):
+            self.venv.close()
+
+        def _targets(self, indices):
+            return [self.venv.envs[j] for j in self._get_indices(indices)]
+
+        def get_attr(self, attr_name, indices=None):
+            return [getattr(e, attr_name) for e in self._targets(indices)]
+
+        def set_attr(self, attr_name, value, indices=None):
+            raise AttributeError("set_attr is not supported: the vector env copies its settings at construction")
+
+        def env_method(self, method_name, *method_args, indices=None, **method_kwargs):
+            return [getattr(e, method_name)(*method_args, **method_kwargs) for e in self._targets(indices)]
+
+        def env_is_wrapped(self, wrapper_class, indices=None):
+            return [False for _ in self._targets(indices)]
+
+    _Adapter.__name__ = _Adapter.__qualname__ = "SB3VecEnvAdapter"
+    return _Adapter
+
+
+def _unstack(info: dict, n: int) -> list[dict]:
+    out = [{} for _ in range(n)]
+    for key, val in info.items():
+        if key.startswith("_"):
+            continue
+        mask = info.get("_" + key)
+        for j in range(n):
+            if mask is None or mask[j]:
+                out[j][key] = val[j]
+    return out
+
+
+def __getattr__(name):
+    if name == "SB3VecEnvAdapter":
+        cls = _make_adapter_class()
+        globals()["SB3VecEnvAdapter"] = cls
+        return cls
+    raise AttributeError(name)
+
+
+def make_sb3_vec_env(env_id: str = "AirfoilFlutter-v0", n_envs: int = 1, seed: int | None = None, **kwargs):
+    """An SB3 VecEnv of ``n_envs`` batched envs of ``env_id`` (kwargs to the env);
+    ``seed`` seeds the first reset (env j gets seed + j)."""
+    import gymnasium as gym
+
+    venv = gym.make_vec(env_id, num_envs=n_envs, vectorization_mode="vector_entry_point", **kwargs)
+    adapter = __getattr__("SB3VecEnvAdapter")(venv)
+    if seed is not None:
+        adapter.seed(seed)
+    return adapter
