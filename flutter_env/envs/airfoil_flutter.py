@@ -121,6 +121,13 @@ class AirfoilFlutterEnv(gym.Env):
     Units are the paper's non-dimensional ones: the chord is 2, time is in
     the same units as lengths and U∞.
 
+    Both ids also have a batched vector version
+    (:class:`flutter_env.envs.vector.AirfoilFlutterVectorEnv`):
+    `gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`
+    steps N airfoils in shared array operations with the same per-env
+    trajectories; `flutter_env.envs.make_sb3_vec_env` wraps it for
+    stable-baselines3.
+
     ## Action Space
 
     `Box(-1, 1, (k,), float32)` for k moving points (`(2k,)` for forcing with
