@@ -26,7 +26,7 @@ __all__ = [
     "DEFAULT_U_INF",
 ]
 
-#: Provisional default free stream (see the class docstring, "Default operating point").
+#: Default free stream (see the class docstring, "Default operating point").
 DEFAULT_U_INF = 1.0
 #: Leapfrog steps Δt per control step (control interval 0.1 at Δt = 0.01).
 DEFAULT_SUBSTEPS = 10
@@ -262,9 +262,11 @@ class AirfoilFlutterEnv(gym.Env):
     ## Default operating point
 
     U∞ = `DEFAULT_U_INF` = 1 (E = m = ρ = 1, Δt = 0.01: the paper's setting
-    for its Figs. 14, 16, 17), start "perturbation". Provisional, pending the
-    project's bifurcation analysis. Measured here (a quick linearisation of the
-    one-step map, and uncontrolled runs from the equilibrium plus 0.1 D):
+    for its Figs. 14, 16, 17), start "perturbation", chosen from the
+    project's stability analysis (`flutter_env.analysis`,
+    docs/paper_reproduction.md: no critical speed in [0.25, 10], the
+    equilibrium is unstable at every U∞) and these uncontrolled runs from the
+    equilibrium plus 0.1 D:
 
     - the equilibrium is an unstable focus at every U∞ tried, 0.25 to 3.5
       (growth rate 0.16 per time unit, period 2.1 at U∞ = 1);
