@@ -3,11 +3,13 @@
     python -m agents.train --env AirfoilFlutter-v0 [--config agents/hyperparams/ppo.yml] \
         [--seed S] [--timesteps N] [--out runs/NAME] [--resume CHECKPOINT.zip]
 
-The run folder keeps: model.zip (final), best_model.zip (best evaluation),
+The run folder keeps: model.zip (final), best_model.zip + best_vecnormalize.pkl (best evaluation),
 vecnormalize.pkl (observation/reward normalisation), evaluations.npz,
 checkpoints/, tb/ (TensorBoard), config.yml (the exact hyperparameters),
 command.txt (the command line), training_curve.png and summary.json.
-Ctrl-C saves the model and statistics before exiting.
+Ctrl-C saves the model and statistics before exiting (a process started
+in the background with ``&`` ignores SIGINT: stop it with ``kill -INT`` only
+if it was started in the foreground, else the run keeps only best_model.zip).
 """
 
 from __future__ import annotations
@@ -183,7 +185,7 @@ def train(
                 callback_on_new_best=_SaveBestStats(),
             ),
             CheckpointCallback(
-                save_freq=max(eval_freq * 4 // n_envs, 1),
+                save_freq=max(eval_freq * 2 // n_envs, 1),
                 save_path=str(run / "checkpoints"),
                 name_prefix="ppo",
                 save_vecnormalize=True,

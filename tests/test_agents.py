@@ -1,0 +1,298 @@
+"""The agents package: policies, evaluation, PPO training and bad input."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+pytest.importorskip("stable_baselines3")
+yaml = pytest.importorskip("yaml")
+
+from agents import evaluate as ev  # noqa: E402
+from agents import train as tr  # noqa: E402
+from agents.common import AgentError, PPOPolicy, check_env_id, make_policy, neutral_action  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+DAMPING, FORCING = "AirfoilFlutter-v0", "AirfoilFlutterForcing-v0"
+SHORT = {"max_episode_steps": 30}  # short episodes for the fast tests
+
+
+def _baseline_script():
+    spec = importlib.util.spec_from_file_location("evaluate_baseline", ROOT / "scripts" / "evaluate_baseline.py")
+    mod = importlib.util.module_from_spec(spec)
+    sys.modules.setdefault(spec.name, mod)  # its dataclasses look their module up
+    spec.loader.exec_module(mod)
+    return mod
+
+
+# -- policies ---------------------------------------------------------------------
+
+
+def test_neutral_action_is_no_control():
+    damping, forcing = gym.make(DAMPING), gym.make(FORCING)
+    np.testing.assert_array_equal(neutral_action(damping), [-1.0])  # c = c_max (a + 1) / 2 = 0
+    np.testing.assert_array_equal(neutral_action(forcing), [0.0])  # F = 0
+    # the neutral action applies no control: zero damping and zero force in the step's info
+    for env in (damping, forcing):
+        env.reset(seed=0)
+        _, _, _, _, info = env.step(neutral_action(env))
+        np.testing.assert_array_equal(info["damping"], [0.0])
+        np.testing.assert_array_equal(info["force"], [0.0])
+
+
+def test_feedback_policy_law():
+    env = gym.make(FORCING)
+    obs = np.array([0.1, 0.2, 0.0, 0.05, 0.3, -0.1], dtype=np.float32)
+    pol = make_policy("feedback:0,1,0,-2;0.1", env)
+    np.testing.assert_allclose(pol(obs), [np.float32(1 * 0.2 - 2 * 0.05 + 0.1)], rtol=1e-6)
+    np.testing.assert_array_equal(make_policy("feedback:0,0,0,100", env)(obs), [1.0])  # clipped
+    np.testing.assert_array_equal(make_policy("feedback:0,0,0,-100", env)(obs), [-1.0])
+
+
+@pytest.mark.parametrize("env_id", [DAMPING, FORCING])
+def test_uncontrolled_matches_evaluate_baseline_script(env_id):
+    """Same seeds and config: the same episodes as scripts/evaluate_baseline.py's zero control."""
+    script = _baseline_script()
+    steps = 40
+    ours = ev.evaluate(
+        env_id, "uncontrolled", episodes=2, seed=3, env_kwargs={"max_episode_steps": steps}, verbose=False
+    )
+    for rec in ours["records"]:
+        ep = script.run_episode(env_id, 1.0, rec["seed"], {}, steps)
+        assert rec["length"] == ep.steps == steps
+        assert rec["terminated"] == ep.terminated
+        assert rec["mean_lift_gain"] == ep.episode_mean_lift_gain
+    # and it is not the half-scale damper that a = 0 would be
+    if env_id == DAMPING:
+        half = ev.evaluate(
+            env_id, "constant:0", episodes=1, seed=3, env_kwargs={"max_episode_steps": steps}, verbose=False
+        )
+        assert half["records"][0]["mean_lift_gain"] != ours["records"][0]["mean_lift_gain"]
+
+
+def test_evaluate_cli_writes_json(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    rc = ev.main(
+        [
+            "--env",
+            FORCING,
+            "--policy",
+            "random",
+            "--episodes",
+            "2",
+            "--seed",
+            "5",
+            "--json",
+            str(out),
+            "--env-kwargs",
+            json.dumps(SHORT),
+        ]
+    )
+    assert rc == 0
+    data = json.loads(out.read_text())
+    assert data["episodes"] == 2 and len(data["records"]) == 2
+    assert [r["seed"] for r in data["records"]] == [5, 6]
+    assert np.isfinite(data["mean_lift_gain"]) and np.isfinite(data["ci95"])
+    assert "mean lift gain" in capsys.readouterr().out
+
+
+# -- bad input --------------------------------------------------------------------
+
+
+def test_unknown_env_id_suggests_close_ids():
+    with pytest.raises(
+        AgentError, match=r"unknown environment id 'AirfoilFluter-v0'.*did you mean 'AirfoilFlutter-v0'"
+    ):
+        check_env_id("AirfoilFluter-v0")
+    with pytest.raises(AgentError, match="AirfoilFlutterForcing-v0"):
+        ev.evaluate("AirfoilFlutterForcing-v1", "uncontrolled", episodes=1)
+
+
+def test_evaluate_cli_reports_errors(capsys):
+    assert ev.main(["--env", "AirfoilFlutterForcng-v0", "--episodes", "1"]) == 2
+    assert "did you mean 'AirfoilFlutterForcing-v0'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "spec, message",
+    [
+        ("bogus", "unknown policy 'bogus'"),
+        ("uncontrolled:1", "unknown policy"),
+        ("constant:abc", "constant policy needs a number"),
+        ("constant:1.5", r"must lie in \[-1, 1\]"),
+        ("feedback:a,b", "comma-separated numbers"),
+        ("feedback:1,2,3,4,5,6,7", "at most 6 gains"),
+        ("ppo:", "ppo policy needs a path"),
+        ("ppo:/nonexistent/model.zip", "does not exist"),
+    ],
+)
+def test_bad_policy_specs(spec, message):
+    env = gym.make(DAMPING)
+    with pytest.raises(AgentError, match=message):
+        make_policy(spec, env)
+
+
+# -- training -----------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    """A PPO run of 1024 steps on short damping episodes, through the CLI."""
+    base = tmp_path_factory.mktemp("train")
+    hp = tr.load_hyperparams(tr.DEFAULT_CONFIG, DAMPING)
+    hp.update(n_envs=2, n_steps=64, batch_size=64, n_epochs=2, eval_freq=256, eval_episodes=1, env_kwargs=SHORT)
+    cfg = base / "tiny.yml"
+    cfg.write_text(yaml.safe_dump({DAMPING: hp}))
+    run = base / "run"
+    argv = [
+        "--env",
+        DAMPING,
+        "--config",
+        str(cfg),
+        "--seed",
+        "1",
+        "--timesteps",
+        "1024",
+        "--out",
+        str(run),
+        "--no-progress",
+    ]
+    assert tr.main(argv) == 0
+    return run
+
+
+def test_training_run_folder_is_complete(tiny_run):
+    for name in (
+        "model.zip",
+        "best_model.zip",
+        "vecnormalize.pkl",
+        "best_vecnormalize.pkl",
+        "evaluations.npz",
+        "config.yml",
+        "command.txt",
+        "summary.json",
+    ):
+        assert (tiny_run / name).is_file(), name
+    assert sorted(p.name for p in (tiny_run / "checkpoints").iterdir()) == [
+        "ppo_1024_steps.zip",
+        "ppo_512_steps.zip",
+        "ppo_vecnormalize_1024_steps.pkl",
+        "ppo_vecnormalize_512_steps.pkl",
+    ]  # every 2 evaluations
+    summary = json.loads((tiny_run / "summary.json").read_text())
+    assert summary["timesteps"] >= 1024 and summary["env_id"] == DAMPING and not summary["interrupted"]
+    evals = np.load(tiny_run / "evaluations.npz")
+    assert evals["timesteps"].tolist() == [256, 512, 768, 1024]
+    assert "--timesteps 1024" in (tiny_run / "command.txt").read_text()
+    # config.yml is a valid --config for the same env and records what was used
+    used = tr.load_hyperparams(tiny_run / "config.yml", DAMPING)
+    assert used["n_timesteps"] == 1024 and used["n_envs"] == 2 and used["env_kwargs"] == SHORT
+
+
+def test_trained_model_reloads_and_is_deterministic(tiny_run):
+    a = ev.evaluate(DAMPING, f"ppo:{tiny_run}", episodes=1, seed=0, env_kwargs=SHORT, verbose=False)
+    b = ev.evaluate(DAMPING, f"ppo:{tiny_run / 'model.zip'}", episodes=1, seed=0, env_kwargs=SHORT, verbose=False)
+    assert a["records"][0]["length"] == 30
+    assert a["records"][0]["mean_lift_gain"] == b["records"][0]["mean_lift_gain"]
+    pol = PPOPolicy(str(tiny_run / "best_model.zip"), gym.make(DAMPING))
+    assert pol.stats_path.name == "best_vecnormalize.pkl" and pol.norm_obs
+    pol = PPOPolicy(str(tiny_run / "checkpoints" / "ppo_1024_steps.zip"), gym.make(DAMPING))
+    assert pol.stats_path.name == "ppo_vecnormalize_1024_steps.pkl"
+
+
+def test_model_for_another_env_is_refused(tiny_run, tmp_path):
+    # the other id has the same spaces: the run's config.yml tells
+    with pytest.raises(AgentError, match="trained on 'AirfoilFlutter-v0'.*not on 'AirfoilFlutterForcing-v0'"):
+        make_policy(f"ppo:{tiny_run}", gym.make(FORCING))
+    # a model file without its run folder, on an env with another observation space
+    lone = tmp_path / "lone"
+    lone.mkdir()
+    shutil.copy(tiny_run / "model.zip", lone / "model.zip")
+    with pytest.raises(AgentError, match=r"expects observations of shape \(6,\).*gives \(7,\)"):
+        make_policy(f"ppo:{lone}", gym.make(DAMPING, include_lift_gain=True))
+    with pytest.raises(AgentError, match=r"acts with shape \(1,\).*expects \(2,\)"):
+        make_policy(f"ppo:{lone}", gym.make(FORCING, tangential=True))
+
+
+def test_missing_or_corrupt_checkpoint(tiny_run, tmp_path):
+    env = gym.make(DAMPING)
+    with pytest.raises(AgentError, match="no model.zip or best_model.zip in the folder"):
+        make_policy(f"ppo:{tmp_path}", env)
+    with pytest.raises(AgentError, match="is not a stable-baselines3 .zip"):
+        make_policy(f"ppo:{tiny_run / 'config.yml'}", env)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "model.zip").write_bytes(b"not a zip file")
+    with pytest.raises(AgentError, match=r"could not load the PPO model .*model.zip"):
+        make_policy(f"ppo:{bad}", env)
+    stats = tmp_path / "stats"
+    stats.mkdir()
+    shutil.copy(tiny_run / "model.zip", stats / "model.zip")
+    (stats / "vecnormalize.pkl").write_bytes(b"\x80\x04garbage")
+    with pytest.raises(AgentError, match=r"could not read the normalisation statistics .*vecnormalize.pkl"):
+        make_policy(f"ppo:{stats}", env)
+    with pytest.raises(AgentError, match="checkpoint .* does not exist"):
+        tr.train(
+            DAMPING,
+            seed=0,
+            timesteps=64,
+            out=str(tmp_path / "r"),
+            resume=str(tmp_path / "none.zip"),
+            progress_bar=False,
+            overrides={"n_envs": 1, "env_kwargs": SHORT},
+        )
+
+
+def test_training_bad_input(tmp_path):
+    with pytest.raises(AgentError, match="did you mean 'AirfoilFlutter-v0'"):
+        tr.train("AirfoilFlutter-v9", out=str(tmp_path / "x"))
+    with pytest.raises(AgentError, match="does not exist"):
+        tr.train(DAMPING, config_path=tmp_path / "none.yml", out=str(tmp_path / "x"))
+    cfg = tmp_path / "c.yml"
+    cfg.write_text(yaml.safe_dump({FORCING: {"n_timesteps": 10}}))
+    with pytest.raises(AgentError, match="has no entry for 'AirfoilFlutter-v0'"):
+        tr.train(DAMPING, config_path=cfg, out=str(tmp_path / "x"))
+
+
+def test_resume_from_checkpoint(tiny_run, tmp_path):
+    ckpt = tiny_run / "checkpoints" / "ppo_1024_steps.zip"
+    hp = tr.load_hyperparams(tiny_run / "config.yml", DAMPING)
+    cfg = tmp_path / "c.yml"
+    cfg.write_text(yaml.safe_dump({DAMPING: hp}))
+    run = tr.train(
+        DAMPING,
+        config_path=cfg,
+        seed=1,
+        timesteps=128,
+        out=str(tmp_path / "resumed"),
+        resume=str(ckpt),
+        progress_bar=False,
+    )
+    summary = json.loads((run / "summary.json").read_text())
+    assert summary["timesteps"] >= 1024 + 128 and summary["resumed_from"] == str(ckpt)
+
+
+# -- shipped agents ---------------------------------------------------------------------
+
+
+PRETRAINED = ROOT / "agents" / "pretrained"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id", [DAMPING, FORCING])
+def test_pretrained_agent_reproduces_its_evaluation(env_id):
+    folder = PRETRAINED / env_id
+    recorded = json.loads((folder / "evaluation.json").read_text())
+    assert recorded["env_id"] == env_id and recorded["episodes"] >= 20
+    got = ev.evaluate(env_id, f"ppo:{folder}", episodes=2, seed=recorded["seed"], verbose=False)
+    for mine, theirs in zip(got["records"], recorded["records"][:2], strict=True):
+        assert mine["seed"] == theirs["seed"]
+        assert mine["length"] == theirs["length"]
+        assert mine["mean_lift_gain"] == pytest.approx(theirs["mean_lift_gain"], rel=1e-9, abs=1e-15)
