@@ -16,6 +16,7 @@ from functools import cached_property
 import numpy as np
 import scipy.linalg
 
+from .._checks import real_number
 from ..geometry import validate_nodes
 from .kernels import (
     GAUGES,
@@ -42,17 +43,7 @@ class FlowError(ValueError):
 
 
 def _check_scalar(name: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise FlowError(f"{name} must be a real number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise FlowError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise FlowError(f"{name} must be positive, got {value!r}")
-    if nonnegative and v < 0:
-        raise FlowError(f"{name} must be non-negative, got {value!r}")
-    return v
+    return real_number(name, value, positive=positive, nonnegative=nonnegative, error=FlowError)
 
 
 def collocation_points(nodes: np.ndarray) -> np.ndarray:

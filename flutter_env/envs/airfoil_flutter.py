@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
+from .._checks import real_number
 from ..fsi import FlutterConfig, FlutterModel, ModelState, SimulationError
 from ..fsi.config import PRESSURE_MODELS, SOLVERS
 from . import control as ctl
@@ -46,16 +47,7 @@ _OPTION_KEYS = ("U_inf", "E", "perturbation", "state")
 
 
 def _real(name, value, *, positive=False, nonnegative=False):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    v = float(value)
-    if not np.isfinite(v):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise ValueError(f"{name} must be positive, got {value!r}")
-    if nonnegative and v < 0:
-        raise ValueError(f"{name} must be non-negative, got {value!r}")
-    return v
+    return real_number(name, value, positive=positive, nonnegative=nonnegative)
 
 
 def _integer(name, value, minimum):

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._checks import real_number
 from ..geometry import Airfoil
 
 __all__ = ["FlutterConfig", "ConfigError", "PRESSURE_MODELS", "SOLVERS"]
@@ -35,19 +36,7 @@ def _default_airfoil() -> Airfoil:
 
 
 def _real(name, value, *, positive=False, nonnegative=False):
-    if isinstance(value, bool):
-        raise ConfigError(f"{name} must be a real number, got {value!r}")
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{name} must be a real number, got {value!r}") from None
-    if not np.isfinite(v):
-        raise ConfigError(f"{name} must be finite, got {value!r}")
-    if positive and v <= 0:
-        raise ConfigError(f"{name} must be positive, got {value!r}")
-    if nonnegative and v < 0:
-        raise ConfigError(f"{name} must be non-negative, got {value!r}")
-    return v
+    return real_number(name, value, positive=positive, nonnegative=nonnegative, error=ConfigError)
 
 
 @dataclass(frozen=True)
@@ -136,9 +125,7 @@ class FlutterConfig:
 
     def __post_init__(self):
         if not isinstance(self.airfoil, Airfoil):
-            raise ConfigError(
-                f"airfoil must be a flutter_env.geometry.Airfoil, got {type(self.airfoil).__name__}"
-            )
+            raise ConfigError(f"airfoil must be a flutter_env.geometry.Airfoil, got {type(self.airfoil).__name__}")
         for name in ("E", "mass", "rho", "dt"):
             object.__setattr__(self, name, _real(name, getattr(self, name), positive=True))
         object.__setattr__(self, "U_inf", _real("U_inf", self.U_inf, nonnegative=True))
@@ -205,14 +192,10 @@ class FlutterConfig:
             idx = list(self.moving_nodes)
             for i in idx:
                 if not (0 < i < n):
-                    raise ConfigError(
-                        f"moving node {i} is out of range 1..{n - 1} (node 0 is the trailing edge)"
-                    )
+                    raise ConfigError(f"moving node {i} is out of range 1..{n - 1} (node 0 is the trailing edge)")
         else:
             if af.knots is None:
-                raise ConfigError(
-                    f"airfoil {af.name!r} has no spline knots: give moving_nodes (node indices) instead"
-                )
+                raise ConfigError(f"airfoil {af.name!r} has no spline knots: give moving_nodes (node indices) instead")
             m = af.knots.size - 1
             idx = []
             for k in self.moving_knots:
