@@ -345,7 +345,9 @@ class FlutterModel:
         dt, m = cfg.dt, cfg.mass
         F = self.total_force(st, f)
         if st.n == 0:
-            v_new = st.v_half + 0.5 * dt * F / m  # eq. (22), v(0) = v_half = 0
+            # eq. (22): v(Δt/2) = v(0) + Δt/2 · a(0), with the damping force -c·v(0)
+            # (zero after reset(), where v(0) = 0; not for a state set with v(0) ≠ 0)
+            v_new = st.v_half + 0.5 * dt * (F - c * st.v_half) / m
         else:
             h = 0.5 * dt * c / m
             v_new = (st.v_half * (1.0 - h) + dt * F / m) / (1.0 + h)
