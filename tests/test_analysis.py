@@ -3,8 +3,6 @@
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -20,22 +18,9 @@ from flutter_env.analysis import (
 )
 from flutter_env.fsi import FlutterConfig, FlutterModel
 
-
-def _fast_engine_works() -> bool:
-    """The fast engine is installed and builds (it is developed alongside)."""
-    if importlib.util.find_spec("flutter_env.fsi.fast") is None:
-        return False
-    try:
-        FlutterModel(FlutterConfig(solver="fast"), compute_lift=False)
-    except Exception:
-        return False
-    return True
-
-
-HAVE_FAST = _fast_engine_works()
-SOLVER = "fast" if HAVE_FAST else "dense"
-# a time simulation of a few thousand steps: seconds with the fast engine, minutes with the dense one
-sim = pytest.mark.skipif(not HAVE_FAST, reason="time simulations need the fast engine (the dense one is ~70 ms/step)")
+# time simulations of a few thousand steps use the fast engine (the dense one is ~20-70 ms/step);
+# tests/test_fast_engine.py shows the two agree to round-off
+SOLVER = "fast"
 
 
 def measured_growth_and_frequency(tr, xi_eq):
@@ -115,7 +100,6 @@ def test_one_step_map_is_the_model_step():
 # ---------------------------------------------------------------------------
 
 
-@sim
 def test_linear_modes_match_a_small_amplitude_simulation(modes_U1):
     lm = modes_U1
     cfg = FlutterConfig(U_inf=1.0, solver=SOLVER)
@@ -149,7 +133,6 @@ def test_damping_control_shifts_growth_by_minus_c_over_2m():
     np.testing.assert_allclose(damped.equilibrium, free.equilibrium, atol=1e-13)
 
 
-@sim
 def test_damped_rod_mode_simulation_matches_linear_theory():
     cfg = FlutterConfig(U_inf=1.0, solver=SOLVER)
     c = 0.2
@@ -267,7 +250,6 @@ def test_a_signal_at_rest_is_decaying():
 # ---------------------------------------------------------------------------
 
 
-@sim
 def test_bifurcation_sweep_verdicts_blowup_and_parallel_equals_serial():
     cfg = FlutterConfig(solver=SOLVER)
     c = 0.6  # with this damping the linear crossing lies between U∞ = 1 and 3 (test above)

@@ -7,8 +7,6 @@ runs use the fast engine when it is installed and otherwise are marked slow.
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pytest
 from scipy.optimize import root
@@ -17,21 +15,9 @@ from flutter_env.aero import solve
 from flutter_env.fsi import ConfigError, FlutterConfig, FlutterModel, SimulationError
 from flutter_env.fsi.engines import FlowSample
 
-
-def _fast_engine_works() -> bool:
-    """The fast engine is installed and builds (it is developed alongside)."""
-    if importlib.util.find_spec("flutter_env.fsi.fast") is None:
-        return False
-    try:
-        FlutterModel(FlutterConfig(solver="fast"), compute_lift=False)
-    except Exception:
-        return False
-    return True
-
-
-HAVE_FAST = _fast_engine_works()
-SOLVER = "fast" if HAVE_FAST else "dense"
-needs_speed = pytest.mark.skipif(not HAVE_FAST, reason="needs the fast engine for a test of this length")
+# time simulations of a few thousand steps use the fast engine (the dense one is ~20-70 ms/step);
+# tests/test_fast_engine.py shows the two agree to round-off
+SOLVER = "fast"
 
 
 class StillFlow:
