@@ -8,11 +8,11 @@ from the linearised one-step map, a bifurcation diagram, the table of
 reading options, ``results.json`` (every number) and ``tables.md`` (the
 tables of docs/paper_reproduction.md) into OUTDIR.
 
-Runs use the fast engine (solver="fast") when it builds, else the dense one
-(about 30 times slower: use --quick). Every time simulation is independent
-and they run in parallel over ``--workers`` processes (default: CPU count).
-Full run: about 7 minutes on 2 cores with the fast engine; --quick: about
-1 minute (short runs, coarse grids: the numbers are indicative only).
+Runs use the fast engine (solver="fast", which matches the dense reference
+to round-off). Every time simulation is independent and they run in parallel
+over ``--workers`` processes (default: CPU count). Full run: about 7 minutes
+on 2 idle cores (18 minutes on a loaded machine); --quick: about 1–2 minutes
+(short runs, coarse grids: the numbers are indicative only).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
 
 import argparse  # noqa: E402
 import json  # noqa: E402
-import sys  # noqa: E402
 import time  # noqa: E402
 from concurrent.futures import ProcessPoolExecutor, as_completed  # noqa: E402
 
@@ -73,15 +72,6 @@ PAPER = {
     "fig17_lift_range": (1.403, 1.443),
     "fig17_lift_change_percent": 3.0,
 }
-
-
-def pick_solver() -> str:
-    try:
-        FlutterModel(FlutterConfig(solver="fast"), compute_lift=False).step()
-        return "fast"
-    except Exception as exc:  # the fast engine is optional
-        print(f"fast engine unavailable ({exc}); using the dense engine", file=sys.stderr)
-        return "dense"
 
 
 # ---------------------------------------------------------------------------
@@ -412,7 +402,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     out = args.outdir
     os.makedirs(out, exist_ok=True)
-    solver = pick_solver()
+    solver = "fast"  # the default engine; it matches the dense reference to round-off
     q = args.quick
     T_fig14 = 30.0 if q else 105.0
     T_fig16 = 30.0 if q else 105.0
