@@ -337,10 +337,11 @@ def plot_growth(lin, out):
     fig.savefig(os.path.join(out, "fig_growth_rates.png"), dpi=110)
     plt.close(fig)
     fig, ax = plt.subplots(figsize=(9, 5))
-    for label, r in lin.items():
+    for k, (label, r) in enumerate(lin.items()):
         ax.plot(
             r["U"],
             r["max_growth"],
+            ls=("-", "--", ":")[k // 10],  # 10 colours in the cycle: tell the rest apart by line style
             label=label.replace("diagnostic: default, φ measured from a fixed upstream point", "gauge diagnostic"),
         )
     ax.axhline(0, color="k", lw=0.5)
