@@ -79,6 +79,8 @@ def _control(env_id):
     [
         # autoreset by the time limit, twice per env
         ("AirfoilFlutter-v0", 4, 26, 3, dict(substeps=4, max_episode_steps=12)),
+        # a FlutterConfig option the batched engine does not implement: per-env model steps
+        ("AirfoilFlutter-v0", 2, 10, 5, dict(substeps=4, max_episode_steps=8, model_options={"phi_gauge": "infinity"})),
         # per-env U∞ and E draws, tangential forcing, lift gain and noise in the observation,
         # terminations by the observation limit, then autoreset
         (

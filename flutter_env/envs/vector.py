@@ -27,7 +27,8 @@ What still loops over environments, and when:
 * observation noise (drawn from each env's own ``np_random``, when
   ``observation_noise > 0``);
 * configurations the batched engine does not cover (``solver="dense"``,
-  ``pressure="bernoulli"``, ``speed`` other than ``"gamma"``): then every
+  ``pressure="bernoulli"``, ``speed`` other than ``"gamma"``,
+  ``phi_gauge="infinity"``): then every
   substep is each env's own ``FlutterModel.step`` (correct, not fast).
 
 The trajectories equal N single envs' with the same seeds to rounding
@@ -107,7 +108,10 @@ class AirfoilFlutterVectorEnv(VectorEnv):
         self.noise = e0.observation_noise
         self.weight = e0.control_cost_weight
         self.penalty = e0.termination_penalty
-        self.batched = cfg.solver == "fast" and cfg.pressure == "paper" and cfg.speed == "gamma"
+        # the batched engine implements the default readings only; anything else steps each env's own model
+        self.batched = (
+            cfg.solver == "fast" and cfg.pressure == "paper" and cfg.speed == "gamma" and cfg.phi_gauge == "paper"
+        )
         # geometry, the same in every env
         base = cfg.airfoil.nodes.copy()
         self._base = base
