@@ -4,7 +4,9 @@
         [--json out.json] [--plot out.png]
 
 Prints, and writes as JSON, the mean lift gain per episode with a 95 %
-confidence interval (Student t over episodes), the limit-cycle amplitude,
+confidence interval (Student t over episodes), the mean reward per step
+(the lift gain less the forcing env's control cost and any termination
+penalty: what PPO maximises), the limit-cycle amplitude,
 the actuator energy and the episode lengths. Episodes start from random
 states drawn by the env from seeds seed, seed+1, ...
 """
@@ -58,7 +60,7 @@ def lco_amplitude(displacement: np.ndarray) -> float:
 
 def run_episode(env: gym.Env, policy, seed: int, keep_history: bool = False) -> dict:
     obs, info = env.reset(seed=seed)
-    gains, disp, power, times, lifts = [], [], [], [], []
+    gains, disp, power, times, lifts, rewards = [], [], [], [], [], []
     t_prev = float(info.get("time", 0.0))
     energy = 0.0
     terminated = truncated = False
@@ -67,6 +69,7 @@ def run_episode(env: gym.Env, policy, seed: int, keep_history: bool = False) -> 
         action = policy(obs)
         obs, reward, terminated, truncated, info = env.step(action)
         gains.append(float(info["lift_gain"]))
+        rewards.append(float(reward))
         disp.append(np.asarray(info["displacement"]))
         t = float(info.get("time", t_prev))
         p = np.asarray(info.get("actuator_power", 0.0), dtype=float)
@@ -81,6 +84,7 @@ def run_episode(env: gym.Env, policy, seed: int, keep_history: bool = False) -> 
     rec = {
         "seed": int(seed),
         "mean_lift_gain": mean_gain,
+        "mean_reward": float(np.mean(rewards)),
         "length": len(gains),
         "terminated": bool(terminated),
         "termination_reason": reason,
@@ -124,6 +128,7 @@ def evaluate(
         env.close()
     gains = [r["mean_lift_gain"] for r in records]
     mean, ci = mean_ci95(gains)
+    mean_r, ci_r = mean_ci95([r["mean_reward"] for r in records])
     return {
         "env_id": env_id,
         "policy": policy_spec,
@@ -131,6 +136,8 @@ def evaluate(
         "seed": seed,
         "mean_lift_gain": mean,
         "ci95": ci,
+        "mean_reward": mean_r,
+        "mean_reward_ci95": ci_r,
         "lco_amplitude": float(np.mean([r["lco_amplitude"] for r in records])),
         "actuator_energy": float(np.mean([r["actuator_energy"] for r in records])),
         "episode_length": float(np.mean([r["length"] for r in records])),
@@ -196,6 +203,7 @@ def main(argv=None) -> int:
     print(
         f"{result['env_id']}  policy {result['policy']}: mean lift gain {result['mean_lift_gain']:+.5f}"
         f" ± {result['ci95']:.5f} (95 % CI, {result['episodes']} episodes);"
+        f" mean reward per step {result['mean_reward']:+.5f} ± {result['mean_reward_ci95']:.5f};"
         f" LCO amplitude {result['lco_amplitude']:.4g}; actuator energy {result['actuator_energy']:.4g};"
         f" mean length {result['episode_length']:.1f} steps"
     )

@@ -40,15 +40,21 @@ def table(results: list[dict], references: list[str]) -> str:
     for env_id in sorted({r["env_id"] for r in results}):
         rows = [r for r in results if r["env_id"] == env_id]
         refs = {r["policy"]: r for r in rows}
-        head = "| policy | episodes | mean lift gain ± 95 % CI | terminated |"
-        sep = "|---|---|---|---|"
+        head = "| policy | episodes | mean lift gain ± 95 % CI | mean reward per step ± 95 % CI | terminated |"
+        sep = "|---|---|---|---|---|"
         for ref in references:
             head += f" paired Δ vs {ref} ± 95 % CI |"
             sep += "---|"
         lines += [f"**{env_id}**", "", head, sep]
         for r in rows:
             term = sum(x["terminated"] for x in r["records"])
-            line = f"| `{r['policy']}` | {r['episodes']} | {r['mean_lift_gain']:+.3e} ± {r['ci95']:.1e} | {term} |"
+            if "mean_reward" in r:
+                rew = f"{r['mean_reward']:+.3e} ± {r['mean_reward_ci95']:.1e}"
+            else:
+                rew = "—"
+            line = (
+                f"| `{r['policy']}` | {r['episodes']} | {r['mean_lift_gain']:+.3e} ± {r['ci95']:.1e} | {rew} | {term} |"
+            )
             for ref in references:
                 key = next((k for k in refs if k == ref or k.startswith(ref)), None)
                 if key is None or key == r["policy"]:

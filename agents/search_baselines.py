@@ -21,8 +21,9 @@ from .evaluate import evaluate
 
 CONSTANTS = {
     # a = -1 (damping) and a = 0 (forcing) are the uncontrolled baseline, evaluated separately
-    "AirfoilFlutter-v0": [-0.5, 0.0, 1.0],
-    "AirfoilFlutterForcing-v0": [-1.0, -0.3, 0.3, 1.0],
+    # damping: c = a + 1 (c_max = 2); the flutter's growth is neutral at c ≈ 0.32 (a ≈ -0.68)
+    "AirfoilFlutter-v0": [-0.9, -0.85, -0.8, -0.75, -0.7, -0.6, -0.5, 0.0, 1.0],
+    "AirfoilFlutterForcing-v0": [-1.0, -0.6, -0.3, -0.1, 0.3, 1.0],
 }
 
 
@@ -35,9 +36,12 @@ def feedback_grid(env_id: str) -> list[str]:
         for k in (50.0, -50.0):
             out.append(f"feedback:0,0,0,{k:g};0")  # on vy
             out.append(f"feedback:0,{k:g};0")  # on dy
+        # full damper while dy < θ (the equilibrium sits at dy = 0.24): a = clip(-50 (dy - θ))
+        for theta in (0.05, 0.1, 0.15, 0.2):
+            out.append(f"feedback:0,-50;{50 * theta:g}")
         return out
     out = []
-    for k in (-3.0, -0.5, 0.5, 3.0):
+    for k in (-10.0, -3.0, -1.0, -0.5, 0.5, 3.0):
         out.append(f"feedback:0,0,0,{k:g}")  # force ∝ ±normal velocity
     return out
 

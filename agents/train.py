@@ -43,10 +43,50 @@ def load_hyperparams(path, env_id: str) -> dict:
     return dict(data[env_id])
 
 
-def _make_vec(env_id, n_envs, seed, env_kwargs):
+VECTORIZATIONS = ("batched", "dummy")
+
+
+def _make_vec(env_id, n_envs, seed, env_kwargs, vectorization="dummy"):
+    """SB3 VecEnv of ``n_envs`` envs; env j's first reset is seeded ``seed + j``.
+
+    ``"batched"``: flutter-env's AirfoilFlutterVectorEnv (all envs in shared array
+    operations, the same trajectories as single envs, ~3x the throughput at 16
+    envs) behind a VecMonitor; ``"dummy"``: SB3's DummyVecEnv of Monitor-wrapped
+    single envs.
+    """
+    if vectorization == "batched":
+        from stable_baselines3.common.vec_env import VecMonitor
+
+        from flutter_env.envs import make_sb3_vec_env
+
+        return VecMonitor(make_sb3_vec_env(env_id, n_envs=n_envs, seed=seed, **env_kwargs))
     from stable_baselines3.common.env_util import make_vec_env
 
     return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=env_kwargs)
+
+
+def _make_eval_env(env_id, seed, env_kwargs, vectorization):
+    """One single (un-batched) env for EvalCallback, wrapped like the training env:
+    SB3 copies the normalisation statistics by walking both wrapper stacks in step."""
+    if vectorization == "batched":
+        import gymnasium as gym
+        from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+        env = VecMonitor(DummyVecEnv([lambda: gym.make(env_id, **env_kwargs)]))
+        env.seed(seed)
+        return env
+    return _make_vec(env_id, 1, seed, env_kwargs, vectorization)
+
+
+def _set_initial_action(model, value: float) -> None:
+    """Start the policy's mean action near ``value`` in every state: set the bias
+    of the last layer (its weights keep SB3's small initialisation, gain 0.01),
+    e.g. -1, the damping env's no-control action, so that exploration starts
+    from the uncontrolled flutter rather than from a half-strength damper."""
+    import torch
+
+    with torch.no_grad():
+        model.policy.action_net.bias.fill_(value)
 
 
 def _plot_curve(run: Path) -> None:
@@ -105,6 +145,14 @@ def train(
     norm = dict(hp.pop("normalize", {"norm_obs": True, "norm_reward": True}) or {})
     eval_freq = int(hp.pop("eval_freq", 5_000))
     eval_episodes = int(hp.pop("eval_episodes", 5))
+    initial_action = hp.pop("initial_action", None)
+    if initial_action is not None and not (
+        isinstance(initial_action, (int, float)) and not isinstance(initial_action, bool) and -1 <= initial_action <= 1
+    ):
+        raise AgentError(f"initial_action must be a number in [-1, 1] or null, got {initial_action!r}")
+    vectorization = hp.pop("vectorization", "batched")
+    if vectorization not in VECTORIZATIONS:
+        raise AgentError(f"vectorization must be one of {VECTORIZATIONS}, got {vectorization!r}")
     policy = hp.pop("policy", "MlpPolicy")
     policy_kwargs = hp.pop("policy_kwargs", None)  # a mapping, e.g. {net_arch: [64, 64]}
     if policy_kwargs is not None and not isinstance(policy_kwargs, dict):
@@ -122,6 +170,8 @@ def train(
         "normalize": norm,
         "eval_freq": eval_freq,
         "eval_episodes": eval_episodes,
+        "vectorization": vectorization,
+        "initial_action": initial_action,
         **hp,
     }
     with open(run / "config.yml", "w") as fh:
@@ -130,8 +180,8 @@ def train(
     cmd = "python -m agents.train " + " ".join(shlex.quote(a) for a in (argv if argv is not None else sys.argv[1:]))
     (run / "command.txt").write_text(cmd + "\n")
 
-    venv = _make_vec(env_id, n_envs, seed, env_kwargs)
-    eval_env = _make_vec(env_id, 1, seed + 10_000, env_kwargs)
+    venv = _make_vec(env_id, n_envs, seed, env_kwargs, vectorization)
+    eval_env = _make_eval_env(env_id, seed + 10_000, env_kwargs, vectorization)
     if resume:
         rpath = Path(resume)
         if not rpath.exists():
@@ -164,6 +214,8 @@ def train(
             policy_kwargs=policy_kwargs,
             **hp,
         )
+        if initial_action is not None:
+            _set_initial_action(model, float(initial_action))
     eval_env = VecNormalize(eval_env, training=False, norm_reward=False, norm_obs=norm.get("norm_obs", True))
 
     class _SaveBestStats(BaseCallback):

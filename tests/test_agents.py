@@ -103,6 +103,42 @@ def test_evaluate_cli_writes_json(tmp_path, capsys):
     assert "mean lift gain" in capsys.readouterr().out
 
 
+def test_mean_reward_of_a_constant_push_is_lift_gain_less_its_cost():
+    """A constant forcing action a costs w·a² per step (|F|/F_max = |a|), so the
+    mean reward per step is the mean lift gain less w·a²."""
+    env = gym.make(FORCING, **SHORT)
+    w = env.unwrapped.control_cost_weight
+    env.close()
+    assert w > 0
+    res = ev.evaluate(FORCING, "constant:-0.5", episodes=2, seed=3, env_kwargs=SHORT, verbose=False)
+    for rec in res["records"]:
+        assert not rec["terminated"]
+        assert rec["mean_reward"] == pytest.approx(rec["mean_lift_gain"] - w * 0.25, rel=0, abs=1e-12)
+    assert res["mean_reward"] == pytest.approx(res["mean_lift_gain"] - w * 0.25, rel=0, abs=1e-12)
+
+
+def test_report_table_pairs_on_seeds():
+    from agents import report
+
+    def fake(policy, gains):
+        return {
+            "env_id": DAMPING,
+            "policy": policy,
+            "episodes": len(gains),
+            "mean_lift_gain": float(np.mean(gains)),
+            "ci95": 0.0,
+            "mean_reward": float(np.mean(gains)),
+            "mean_reward_ci95": 0.0,
+            "records": [{"seed": i, "mean_lift_gain": g, "terminated": False} for i, g in enumerate(gains)],
+        }
+
+    base = [1.0, 2.0, 3.0, 4.0]
+    better = [g + 0.5 + 0.01 * i for i, g in enumerate(base)]  # paired Δ = 0.5..0.53: CI excludes 0
+    text = report.table([fake("uncontrolled", base), fake("other", better)], ["uncontrolled"])
+    row = next(line for line in text.splitlines() if line.startswith("| `other`"))
+    assert "+5.15e-01" in row and row.rstrip().endswith("* |")
+
+
 # -- bad input --------------------------------------------------------------------
 
 
@@ -259,6 +295,54 @@ def test_training_bad_input(tmp_path):
     cfg.write_text(yaml.safe_dump({FORCING: {"n_timesteps": 10}}))
     with pytest.raises(AgentError, match="has no entry for 'AirfoilFlutter-v0'"):
         tr.train(DAMPING, config_path=cfg, out=str(tmp_path / "x"))
+
+
+@pytest.mark.parametrize(
+    "override, message",
+    [
+        ({"vectorization": "subproc"}, "vectorization must be one of"),
+        ({"initial_action": 2.0}, "initial_action must be a number in \\[-1, 1\\]"),
+        ({"initial_action": "low"}, "initial_action must be a number"),
+    ],
+)
+def test_training_bad_options(tmp_path, override, message):
+    with pytest.raises(AgentError, match=message):
+        tr.train(DAMPING, timesteps=64, out=str(tmp_path / "x"), progress_bar=False, overrides=override)
+
+
+def _tiny_params(tmp_path, vectorization, **extra):
+    hp = dict(n_envs=2, n_steps=32, batch_size=32, n_epochs=1, eval_freq=10_000, env_kwargs=SHORT)
+    run = tr.train(
+        DAMPING,
+        seed=3,
+        timesteps=64,
+        out=str(tmp_path / vectorization),
+        progress_bar=False,
+        overrides=dict(hp, vectorization=vectorization, **extra),
+    )
+    from stable_baselines3 import PPO
+
+    model = PPO.load(str(run / "model.zip"), device="cpu")
+    return np.concatenate([p.detach().numpy().ravel() for p in model.policy.parameters()])
+
+
+def test_batched_and_dummy_training_agree(tmp_path):
+    """The batched vector env gives the same trajectories as single envs, so the
+    same seed trains (to rounding) the same network either way."""
+    a = _tiny_params(tmp_path, "batched")
+    b = _tiny_params(tmp_path, "dummy")
+    assert np.max(np.abs(a - b)) < 1e-5 * np.max(np.abs(a))
+
+
+def test_initial_action_sets_the_policy_mean(tmp_path):
+    from stable_baselines3 import PPO
+
+    env = gym.make(DAMPING, **SHORT)
+    model = PPO("MlpPolicy", env, n_steps=32, batch_size=32, device="cpu", seed=0)
+    tr._set_initial_action(model, -1.0)
+    obs = np.random.default_rng(0).normal(size=(50, env.observation_space.shape[0])).astype(np.float32)
+    mean, _ = model.predict(obs, deterministic=True)
+    assert np.all(np.abs(mean + 1.0) < 0.1)  # the output layer's weights start at gain 0.01
 
 
 def test_resume_from_checkpoint(tiny_run, tmp_path):
