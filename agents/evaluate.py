@@ -119,7 +119,7 @@ def evaluate(
             records.append(rec)
             if verbose:
                 print(
-                    f"  episode {i + 1:3d}/{episodes}: mean lift gain {rec['mean_lift_gain']:+.5f}"
+                    f"  episode {i + 1:3d}/{episodes}: mean lift gain {rec['mean_lift_gain']:+.4e}"
                     f"  length {rec['length']}  LCO amplitude {rec['lco_amplitude']:.3g}",
                     file=sys.stderr,
                     flush=True,
@@ -165,8 +165,9 @@ def _plot(result: dict, path: str) -> None:
     axes[1].set_ylabel("|ξ − ξ*|")
     axes[1].set_xlabel("time (chord/U units of the paper)")
     axes[0].set_title(
-        f"{result['env_id']}, policy {result['policy']}: mean lift gain "
-        f"{result['mean_lift_gain']:+.4g} ± {result['ci95']:.2g}"
+        f"{result['env_id']}, policy {result['policy']}\nmean lift gain "
+        f"{result['mean_lift_gain']:+.4g} ± {result['ci95']:.2g} (95 % CI, {result['episodes']} episodes)",
+        fontsize=10,
     )
     axes[0].legend(fontsize=7)
     fig.tight_layout()
@@ -201,9 +202,9 @@ def main(argv=None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(
-        f"{result['env_id']}  policy {result['policy']}: mean lift gain {result['mean_lift_gain']:+.5f}"
-        f" ± {result['ci95']:.5f} (95 % CI, {result['episodes']} episodes);"
-        f" mean reward per step {result['mean_reward']:+.5f} ± {result['mean_reward_ci95']:.5f};"
+        f"{result['env_id']}  policy {result['policy']}: mean lift gain {result['mean_lift_gain']:+.4e}"
+        f" ± {result['ci95']:.2e} (95 % CI, {result['episodes']} episodes);"
+        f" mean reward per step {result['mean_reward']:+.4e} ± {result['mean_reward_ci95']:.2e};"
         f" LCO amplitude {result['lco_amplitude']:.4g}; actuator energy {result['actuator_energy']:.4g};"
         f" mean length {result['episode_length']:.1f} steps"
     )

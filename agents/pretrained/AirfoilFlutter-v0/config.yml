@@ -1,16 +1,19 @@
 # PPO run of AirfoilFlutter-v0, seed 0 (see command.txt)
 AirfoilFlutter-v0:
-  n_timesteps: 30000
-  n_envs: 8
+  n_timesteps: 163840
+  n_envs: 16
   policy: MlpPolicy
   policy_kwargs:
     net_arch: [64, 64]
+    log_std_init: -1.0
   env_kwargs: {}
   normalize: {norm_obs: true, norm_reward: true}
-  eval_freq: 10000
-  eval_episodes: 3
+  eval_freq: 32768
+  eval_episodes: 4
+  vectorization: batched
+  initial_action: -1.0
   n_steps: 256
-  batch_size: 256
+  batch_size: 512
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
