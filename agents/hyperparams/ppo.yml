@@ -17,8 +17,9 @@
 #   control cost, more than the whole flutter loss, and PPO first learns to stop
 #   pushing; for damping, std 0.37 around a = -1 keeps the mean damping low
 #   enough for the flutter to grow.
-# - 163,840 steps = 40 rollouts of 16 x 256 steps: ~25 min on this 2-core
-#   machine with two runs side by side (~110 env steps/s each).
+# - 163,840 steps = 40 rollouts of 16 x 256 steps: 15-25 min on this 2-core
+#   machine with two runs side by side (110-220 env steps/s each, depending on
+#   how much CPU the host steals); the evaluation curves flatten after ~100k.
 AirfoilFlutter-v0:
   n_timesteps: 163840
   n_envs: 16
