@@ -81,6 +81,9 @@ def _control(env_id):
         ("AirfoilFlutter-v0", 4, 26, 3, dict(substeps=4, max_episode_steps=12)),
         # a FlutterConfig option the batched engine does not implement: per-env model steps
         ("AirfoilFlutter-v0", 2, 10, 5, dict(substeps=4, max_episode_steps=8, model_options={"phi_gauge": "infinity"})),
+        # the other normal readings, which the batched path takes from FlutterModel._segment_geometry
+        ("AirfoilFlutter-v0", 2, 10, 7, dict(substeps=4, max_episode_steps=8, model_options={"normal": "chord"})),
+        ("AirfoilFlutter-v0", 2, 10, 8, dict(substeps=4, max_episode_steps=8, model_options={"normal": "undeformed"})),
         # per-env U∞ and E draws, tangential forcing, lift gain and noise in the observation,
         # terminations by the observation limit, then autoreset
         (

@@ -282,23 +282,7 @@ class AirfoilFlutterVectorEnv(VectorEnv):
             r = np.abs(d)
             F += E * (r / self._rest[:, j] - 1.0) * d / r
         dm = self._moving
-        a = nodes[:, dm] - nodes[:, dm - 1]
-        b = nodes[:, dm + 1] - nodes[:, dm]
-        la, lb = np.abs(a), np.abs(b)
-        if cfg.normal == "bisector":
-            s = -1j * (a / la + b / lb)
-            n_in = s / np.abs(s)
-        elif cfg.normal == "chord":
-            c = self._hi - self._lo
-            n_in = np.broadcast_to(-1j * c / np.abs(c), xi.shape)
-        else:
-            n_in = np.broadcast_to(self.envs[0].model._undeformed_inward, xi.shape)
-        if cfg.force_scale == "tributary":
-            ell = 0.5 * (la + lb)
-        elif cfg.force_scale == "c3_chord2":
-            ell = np.full(xi.shape, 8.0)
-        else:
-            ell = np.full(xi.shape, 1.0)
+        n_in, ell = self.envs[0].model._segment_geometry(nodes)  # same airfoil and readings in every env
         speed = np.abs(gamma[:, dm])
         p = cfg.rho * (0.5 * speed**2 - cfg.dphi_sign * dphi + self._f_inf[:, None])
         F = F + p * n_in * ell

@@ -132,10 +132,15 @@ class FlutterModel:
         return z
 
     def _segment_geometry(self, nodes):
-        """Inward normal n_in and force length ℓ at each moving point."""
+        """Inward normal n_in and force length ℓ at each moving point.
+
+        ``nodes`` is one contour, (n+1,), or a batch of contours of the same
+        airfoil, (N, n+1) (the batched vector env); the results have shape
+        ``nodes.shape[:-1] + (k,)``.
+        """
         d = self.moving
-        a = nodes[d] - nodes[d - 1]
-        b = nodes[d + 1] - nodes[d]
+        a = nodes[..., d] - nodes[..., d - 1]
+        b = nodes[..., d + 1] - nodes[..., d]
         la, lb = np.abs(a), np.abs(b)
         cfg = self.config
         if cfg.normal == "bisector":
@@ -143,15 +148,15 @@ class FlutterModel:
             n_in = s / np.abs(s)
         elif cfg.normal == "chord":
             c = self._hi - self._lo
-            n_in = -1j * c / np.abs(c)
+            n_in = np.broadcast_to(-1j * c / np.abs(c), la.shape)
         else:
-            n_in = self._undeformed_inward
+            n_in = np.broadcast_to(self._undeformed_inward, la.shape)
         if cfg.force_scale == "tributary":
             ell = 0.5 * (la + lb)
         elif cfg.force_scale == "c3_chord2":
-            ell = np.full(self.k, 8.0)
+            ell = np.full(la.shape, 8.0)
         else:
-            ell = np.full(self.k, 1.0)
+            ell = np.full(la.shape, 1.0)
         return n_in, ell
 
     # -- forces ---------------------------------------------------------------
