@@ -90,9 +90,7 @@ class DenseEngine:
     def evaluate(self, nodes: np.ndarray, need_nodes: bool = True) -> FlowSample:
         gamma = self.solve_gamma(nodes)
         if need_nodes:
-            phi_nodes = node_potentials(
-                nodes, gamma, self.U_inf, self.alpha, self.all_index, self.lower_nodes
-            )
+            phi_nodes = node_potentials(nodes, gamma, self.U_inf, self.alpha, self.all_index, self.lower_nodes)
             phi_points = phi_nodes[self.moving]
         else:
             phi_nodes = None

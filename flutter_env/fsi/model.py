@@ -236,9 +236,7 @@ class FlutterModel:
         if arr.ndim == 0:
             arr = np.full(self.k, complex(arr))
         if arr.shape != (self.k,):
-            raise ValueError(
-                f"{name} must be a complex scalar or have shape ({self.k},), got shape {arr.shape}"
-            )
+            raise ValueError(f"{name} must be a complex scalar or have shape ({self.k},), got shape {arr.shape}")
         if not np.all(np.isfinite(arr)):
             raise ValueError(f"{name} must be finite, got {value!r}")
         return arr
@@ -301,9 +299,7 @@ class FlutterModel:
         return self.state.xi - self.xi_star
 
     def _check(self, st: ModelState) -> None:
-        if not (
-            np.all(np.isfinite(st.xi)) and np.all(np.isfinite(st.gamma)) and np.all(np.isfinite(st.v_half))
-        ):
+        if not (np.all(np.isfinite(st.xi)) and np.all(np.isfinite(st.gamma)) and np.all(np.isfinite(st.v_half))):
             raise SimulationError(f"the state turned non-finite at t = {st.t:.6g} (ξ = {st.xi!r})")
         disp = np.abs(st.xi - self.xi_star)
         far = disp > self._bound
@@ -332,9 +328,7 @@ class FlutterModel:
             if c.ndim == 0:
                 c = np.full(self.k, float(c))
             if c.shape != (self.k,) or not np.all(np.isfinite(c)) or np.any(c < 0):
-                raise ValueError(
-                    f"damping must be finite, >= 0, scalar or shape ({self.k},); got {damping!r}"
-                )
+                raise ValueError(f"damping must be finite, >= 0, scalar or shape ({self.k},); got {damping!r}")
         f = None if force is None else self._as_points(force, "force")
         return c, f
 
