@@ -423,12 +423,15 @@ class Airfoil:
         return cls.from_knots(PAPER_DEFAULT_KNOTS, points_per_interval, name="paper default")
 
     @classmethod
-    def naca4(cls, code: str, n_panels: int = 240, chord: float = 1.0) -> Airfoil:
+    def naca4(cls, code: str, n_panels: int | None = None, chord: float = 1.0, stations=None) -> Airfoil:
         """A NACA 4-digit section with cosine spacing and a closed trailing edge.
 
         The thickness uses the closed-TE coefficient -0.1036 for x^4. The
         leading edge is at (0, 0), the trailing edge at (chord, 0); n_panels
-        must be even (the leading edge is a node).
+        (default 240) must be even (the leading edge is a node). ``stations``:
+        instead of the cosine spacing, the nodes' x/c on each surface, strictly
+        increasing from 0 to 1 (n_panels is then 2·(len(stations) - 1); e.g. a
+        uniform patch for a segment, :func:`flutter_env.fsi.actuator.segment_stations`).
         """
         code = str(code).strip()
         if not re.fullmatch(r"\d{4}", code):
@@ -440,6 +443,19 @@ class Airfoil:
             raise GeometryError(
                 f"NACA code {code!r}: camber {mc} and its position {pc} must be both zero or both non-zero"
             )
+        if stations is not None:
+            x = np.asarray(stations, dtype=float)
+            if x.ndim != 1 or x.size < 4 or not np.all(np.isfinite(x)):
+                raise GeometryError(f"stations must be a 1-D array of at least 4 finite x/c values, got {stations!r}")
+            if x[0] != 0.0 or x[-1] != 1.0 or np.any(np.diff(x) <= 0):
+                raise GeometryError("stations must increase strictly from exactly 0 (LE) to exactly 1 (TE)")
+            if n_panels is not None and n_panels != 2 * (x.size - 1):
+                raise GeometryError(
+                    f"n_panels = {n_panels!r} contradicts the {x.size} stations (2·(stations - 1) = {2 * (x.size - 1)})"
+                )
+            n_panels = 2 * (x.size - 1)
+        elif n_panels is None:
+            n_panels = 240
         if isinstance(n_panels, bool) or not isinstance(n_panels, (int, np.integer)):
             raise GeometryError(f"n_panels must be an even integer, got {n_panels!r}")
         if n_panels < 6 or n_panels % 2:
@@ -448,8 +464,9 @@ class Airfoil:
             raise GeometryError(f"n_panels must be at most MAX_PANELS = {MAX_PANELS}, got {n_panels}")
         chord = real_number("chord", chord, low=MIN_SIZE, high=MAX_COORDINATE, error=GeometryError)
         half = n_panels // 2
-        beta = np.linspace(0.0, np.pi, half + 1)
-        x = 0.5 * (1.0 - np.cos(beta))  # 0 (LE) .. 1 (TE)
+        if stations is None:
+            beta = np.linspace(0.0, np.pi, half + 1)
+            x = 0.5 * (1.0 - np.cos(beta))  # 0 (LE) .. 1 (TE)
         yt = 5 * tc * (0.2969 * np.sqrt(x) - 0.1260 * x - 0.3516 * x**2 + 0.2843 * x**3 - 0.1036 * x**4)
         if mc > 0:
             fore = x < pc

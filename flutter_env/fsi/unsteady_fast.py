@@ -66,6 +66,10 @@ STATUS_COLLAPSE = 4
 STATUS_ADMISSIBLE = 5
 STATUS_PITCH = 6
 
+#: |α - α0| (rad) beyond which the model stops a run: its wake and loads are linearised
+#: about the body frame (UnsteadyFlutterModel._check); an env may stop earlier (pitch_max).
+PITCH_RANGE = 0.5
+
 UGeometry = namedtuple(
     "UGeometry",
     [
@@ -114,6 +118,7 @@ UGeometry = namedtuple(
         "beta",
         "freeplay",
         "alpha0",
+        "pitch_max",  # |α - α0| beyond which a run stops (STATUS_PITCH)
         "tol",
         "cond_max",
     ],
@@ -139,7 +144,12 @@ class UnsteadyEngine:
         n1 = z.size
         n = n1 - 1
         self.n = n
-        self.qs = qs = FastEngine(cfg)  # (its airfoil, moving points and potential matrix only)
+        # (its airfoil, moving points, potential matrix and structure only). Rank up to half the
+        # unknowns: two points of a segment on both surfaces change 26 rows and columns. The
+        # capacitance bound is 1e8, not 1e4: a segment whose rods end at the trailing edge
+        # changes the Kutta row's neighbours, and cond₁ K reaches 1.2e4 there while the
+        # backward error η (checked every step, the guard that matters) stays at 1e-15.
+        self.qs = qs = FastEngine(cfg, max_rank_fraction=0.5, capacitance_cond_max=1e8)
         zc = collocation_points(z)
         e = panel_directions(z)
         L = np.abs(np.diff(z))
@@ -228,6 +238,7 @@ class UnsteadyEngine:
             beta=float(beta),
             freeplay=float(freeplay),
             alpha0=float(alpha0),
+            pitch_max=PITCH_RANGE,
             tol=float(qs.residual_tol),
             cond_max=float(qs.capacitance_cond_max),
         )
@@ -809,7 +820,7 @@ def advance_unsteady(
                     code = STATUS_NON_FINITE
                 if code == STATUS_OK:
                     code, fp, fval = point_checks(g, xi_new[b])
-                if code == STATUS_OK and g.section and abs(q_new[b, 1] - g.alpha0) > 0.5:
+                if code == STATUS_OK and g.section and abs(q_new[b, 1] - g.alpha0) > g.pitch_max:
                     code = STATUS_PITCH
                     fval = abs(q_new[b, 1] - g.alpha0)
                 if code != STATUS_OK:
@@ -875,9 +886,13 @@ def advance_unsteady(
 class UnsteadyRun:
     """The compiled path's arrays for N environments of one unsteady configuration."""
 
-    def __init__(self, model, N: int):
+    def __init__(self, model, N: int, pitch_max: float | None = None):
         self.engine = UnsteadyEngine(model)
         self.geo, self.st, self.sq = self.engine.geo, self.engine.st, self.engine.st_qs
+        if pitch_max is not None:
+            if not 0.0 < pitch_max <= PITCH_RANGE:
+                raise ValueError(f"pitch_max must lie in (0, {PITCH_RANGE}] rad, got {pitch_max!r}")
+            self.geo = self.geo._replace(pitch_max=float(pitch_max))
         self.N = N = int(N)
         k = model.k
         n1 = model.base_nodes.size

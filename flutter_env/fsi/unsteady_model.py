@@ -571,10 +571,13 @@ class UnsteadyFlutterModel:
                     f"point {p} collapsed onto its neighbour at t = {st.t:.6g}: rod {j} is at {r[p]:.3g}"
                     " of its rest length"
                 )
-        if self.section and abs(st.q[1] - self.config.section.alpha0) > 0.5:
+        from .unsteady_fast import PITCH_RANGE
+
+        if self.section and abs(st.q[1] - self.config.section.alpha0) > PITCH_RANGE:
             raise SimulationError(
                 f"the section's pitch left the model's range at t = {st.t:.6g}: |α - α0| = "
-                f"{abs(st.q[1] - self.config.section.alpha0):.3g} rad > 0.5 (the wake and loads are linearised)"
+                f"{abs(st.q[1] - self.config.section.alpha0):.3g} rad > {PITCH_RANGE:g}"
+                " (the wake and loads are linearised)"
             )
 
 
