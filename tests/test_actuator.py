@@ -130,3 +130,21 @@ def test_two_point_trailing_edge_segment_compiled_equals_dense():
     assert np.max(np.abs(a.xi - b.xi)) <= tol * np.abs(b.xi).max()
     assert np.max(np.abs(a.q - b.q)) <= tol * (1 + np.abs(b.q).max())
     assert np.ptp(b.q[:, 1]) > 1e-3 and np.ptp(np.abs(b.xi - dense.xi_star)) > 1e-4
+
+
+@pytest.mark.parametrize("f", [-0.1j, 0.05 + 0.08j])
+def test_actuator_is_internal_to_the_section(f):
+    """The actuator pushes the point and, equally and oppositely, the section: at the static
+    equilibrium with a held commanded force the springs carry the whole airfoil's
+    aerodynamic force and moment, whatever the force (an unreacted force would add to them)."""
+    model = FlutterModel(_section_config())
+    eq = model.equilibrium(force=f, full=True)
+    assert np.max(np.abs(eq.displacement)) > 0.005  # the force moved the segment
+    # one step from the equilibrium (a fixed point of the step): the stepper's own loads
+    model.set_state_vector(eq.state)
+    model.advance(1, force=f)
+    st = model.state
+    spring = model._elastic(st.q)  # (k_h h, k_α F(α)): plunge down, pitch nose up
+    scale = abs(st.lift) + abs(f) * 2
+    assert abs(spring[0] + st.lift) <= 1e-10 * scale
+    assert abs(spring[1] - st.moment) <= 1e-10 * scale

@@ -485,6 +485,7 @@ def advance_unsteady(
         qd_pred = np.empty((nb, 2))
         Fp = np.empty(k, dtype=np.complex128)
         Frod = np.empty(k, dtype=np.complex128)
+        Fact = np.empty((nb, k), dtype=np.complex128)  # the actuator's force on each point at t_{n+1}
         phi = np.empty(n1)
         dph = np.empty(n1)
         pan_p = np.empty(n)
@@ -541,6 +542,7 @@ def advance_unsteady(
                 for p in range(k):
                     a_pt = (Fp[p] - damping[e, p] * v_new[b, p]) / g.mass
                     Fp[p] = v_new[b, p] + 0.5 * dt * a_pt
+                    Fact[b, p] = force[e, p] - damping[e, p] * Fp[p]
                 _node_velocities(g, Fp, vz[b])
                 copy1(nodes[b], g.base)
                 _set_nodes(g, xi_new[b], nodes[b])
@@ -798,6 +800,10 @@ def advance_unsteady(
                             Rr = -T * rot
                             Fs += Rr
                             Ms += -(np.conj((zj - g.z_ref) * rot) * Rr).imag
+                        # the actuator's reaction, on its line of action through the point
+                        Ra = -Fact[b, p] * rot
+                        Fs += Ra
+                        Ms += -(np.conj((xi_new[b, p] - g.z_ref) * rot) * Ra).imag
                     Fsec[0] = -Fs.imag
                     Fsec[1] = Ms
                 else:

@@ -408,9 +408,10 @@ def _residual_scales(model):
     return np.array(s)
 
 
-def _rods_on_section(model, xi, q):
-    """The rods' reactions on the section (its generalised forces without any aerodynamic load)."""
-    return model._section_forces(xi, q, 0j, 0.0, np.zeros(model.k, dtype=complex))
+def _rods_on_section(model, xi, q, f=None):
+    """The rods' and the actuator's (commanded force ``f`` held) reactions on the section:
+    its generalised forces without any aerodynamic load."""
+    return model._section_forces(xi, q, 0j, 0.0, np.zeros(model.k, dtype=complex), f)
 
 
 def static_equilibrium(
@@ -469,7 +470,7 @@ def static_equilibrium(
             out[r, : 2 * k] = np.concatenate([F.real, F.imag])
             if sec:
                 q = y[2 * k :]
-                out[r, 2 * k :] = _rods_on_section(model, xi, q) - model._elastic(q)
+                out[r, 2 * k :] = _rods_on_section(model, xi, q, f) - model._elastic(q)
         return out
 
     def residual(Y, lam):
@@ -477,7 +478,7 @@ def static_equilibrium(
         X, loads, secf = steady(Y)
         aero = np.concatenate([loads.real, loads.imag], axis=1)
         if sec:
-            rods_sec = np.array([_rods_on_section(model, y[:k] + 1j * y[k : 2 * k], y[2 * k :]) for y in Y])
+            rods_sec = np.array([_rods_on_section(model, y[:k] + 1j * y[k : 2 * k], y[2 * k :], f) for y in Y])
             aero = np.concatenate([aero, secf - rods_sec], axis=1)
         return (rods_part(Y) + lam * aero) / scales, aero / scales, X
 

@@ -21,7 +21,8 @@ of motion carry the frame's inertial forces,
 
     m ξ̈ = F - m(-iḧ e^{iα} - (iα̈ + α̇²)(ξ - z_ea) - 2iα̇ ξ̇),
 
-and the rods' reactions act on the section at the rod ends, with the
+and the rods' reactions act on the section at the rod ends, the actuator's (the
+commanded force and the damper, at t_{n+1}) through the point, with the
 aerodynamic loads of every panel except the points' own shares: the two
 bodies together feel the whole pressure force. The section is advanced by
 velocity Verlet (one flow solve per step, :mod:`.section_model`), the points
@@ -185,9 +186,11 @@ class UnsteadyFlutterModel:
             p = cfg.rho * (0.5 * u2 - dphi_nodes[d] + f_inf)
         return (p - self.p_in) * n_in * ell
 
-    def _section_forces(self, xi, q, F_inertial, M_ea, point_load) -> np.ndarray:
+    def _section_forces(self, xi, q, F_inertial, M_ea, point_load, actuator=None) -> np.ndarray:
         """Generalised forces on the rigid part (plunge down, pitch nose up): the aerodynamic
-        force and moment less the points' shares, plus the rods' reactions at the rod ends."""
+        force and moment less the points' shares, plus the rods' reactions at the rod ends and
+        the actuator's (``actuator``: its force on each point, body frame) on its line of action
+        through the point (the pair of forces has no moment: the actuator is internal)."""
         rot = np.exp(-1j * q[1])  # body -> inertial
         F = F_inertial
         M = M_ea
@@ -204,6 +207,10 @@ class UnsteadyFlutterModel:
                 R = -T * rot  # the reaction on the section, at the rod end (inertial)
                 F += R
                 M += -((np.conj((zj - z_ea) * rot) * R).imag)
+            if actuator is not None:
+                Ra = -actuator[p] * rot
+                F += Ra
+                M += -((np.conj((xi[p] - z_ea) * rot) * Ra).imag)
         return np.array([-F.imag, M])
 
     def _elastic(self, q) -> np.ndarray:
@@ -216,10 +223,10 @@ class UnsteadyFlutterModel:
 
     # -- state ------------------------------------------------------------------------
 
-    def _sample(self, t, n, xi, v, q, qd, qdd, flow, step) -> UnsteadyState:
+    def _sample(self, t, n, xi, v, q, qd, qdd, flow, step, actuator=None) -> UnsteadyState:
         nodes = self.nodes_for(xi)
         load = self._point_loads(nodes, step.pressure, step.speed2, step.dphi_dt)
-        Fs = self._section_forces(xi, q, step.force, step.moment, load) if self.section else np.zeros(2)
+        Fs = self._section_forces(xi, q, step.force, step.moment, load, actuator) if self.section else np.zeros(2)
         return UnsteadyState(
             t=t,
             n=n,
@@ -538,9 +545,12 @@ class UnsteadyFlutterModel:
             q, qd_half, qd_pred = st.q, st.qd, st.qd
         kin = Kinematics(alpha=q[1], h=q[0], alpha_dot=qd_pred[1], h_dot=qd_pred[0])
         a_pt = (F - c * v_new) / m
-        v_wall = self.node_velocities(v_new + 0.5 * dt * a_pt)  # the points' velocity at t_{n+1}, predicted
+        v_pred = v_new + 0.5 * dt * a_pt  # the points' velocity at t_{n+1}, predicted
+        v_wall = self.node_velocities(v_pred)
         step = self.flow.step(kin, nodes=self.nodes_for(xi_new), node_velocity=v_wall)
-        new = self._sample((st.n + 1) * dt, st.n + 1, xi_new, v_new, q, st.qd, st.qdd, self.flow, step)
+        # the actuator (commanded force and damper) pushes on the section as on the point
+        actuator = f - c * v_pred
+        new = self._sample((st.n + 1) * dt, st.n + 1, xi_new, v_new, q, st.qd, st.qdd, self.flow, step, actuator)
         if self.section:
             lhs = 2.0 * self.M_s / dt + self.C_s
             qd = np.linalg.solve(lhs, 2.0 * self.M_s @ qd_half / dt + new.section_force - self._elastic(q))
