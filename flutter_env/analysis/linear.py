@@ -13,6 +13,12 @@ option, damping and engine is the model's), linearises it by central finite
 differences at x_eq and reports the eigenvalues μ of the Jacobian as
 continuous-time rates: growth rate ln|μ| / Δt and angular frequency
 |arg μ| / Δt.
+
+For ``aero="unsteady"`` configurations :func:`linear_modes` and
+:func:`critical_speed` dispatch to :mod:`flutter_env.analysis.linear_unsteady`:
+the state there holds the flow's memory too, and the modes reported are the
+structural ones; a U∞ grid holds the structure fixed
+(:func:`~flutter_env.analysis.linear_unsteady.speed_config`).
 """
 
 from __future__ import annotations
@@ -187,7 +193,7 @@ def linear_modes(
     *,
     model: FlutterModel | None = None,
     equilibrium=None,
-    rel_step: float = 1e-5,
+    rel_step: float | None = None,
     engine_wrapper=None,
 ) -> LinearModes:
     """Growth rates and frequencies of the linearised one-step map at the
@@ -202,12 +208,26 @@ def linear_modes(
         A model of ``config`` to reuse (its state is overwritten).
     equilibrium : (k,) complex, optional
         ξ_eq if already known; otherwise :meth:`FlutterModel.equilibrium`.
-    rel_step : float
-        Finite-difference step relative to the shortest rod rest length.
+    rel_step : float, optional
+        Finite-difference step relative to the shortest rod rest length (default
+        1e-5; on the unsteady flow relative to each state's size, default 1e-4).
     engine_wrapper : callable(engine, config) -> engine, optional
         Replaces the model's flow engine (a diagnostic hook, e.g.
         :func:`~flutter_env.analysis.diagnostics.reference_gauge`).
+
+    For ``config.aero == "unsteady"`` this is
+    :func:`~flutter_env.analysis.linear_unsteady.unsteady_linear_modes` (an
+    :class:`~flutter_env.analysis.linear_unsteady.UnsteadyLinearModes`, structural
+    modes only; ``equilibrium`` then a StaticEquilibrium, no ``engine_wrapper``).
     """
+    if isinstance(config, FlutterConfig) and config.aero == "unsteady":
+        from .linear_unsteady import unsteady_linear_modes
+
+        if engine_wrapper is not None:
+            raise ValueError('engine_wrapper is a hook of the quasi-steady engine; aero="unsteady" has none')
+        step = 1e-4 if rel_step is None else rel_step
+        return unsteady_linear_modes(config, damping, model=model, equilibrium=equilibrium, rel_step=step)
+    rel_step = 1e-5 if rel_step is None else rel_step
     if model is None:
         model = FlutterModel(config, compute_lift=False)
         if engine_wrapper is not None:
@@ -254,6 +274,16 @@ __all__ += ["mode_initial_state"]
 # ---------------------------------------------------------------------------
 
 
+def _at_speed(config: FlutterConfig, U: float) -> FlutterConfig:
+    """The configuration of one grid speed: U∞ replaced; on the unsteady flow with the
+    structure held and Δt within the wake's bound (linear_unsteady.speed_config)."""
+    if config.aero == "unsteady":
+        from .linear_unsteady import speed_config
+
+        return speed_config(config, U)
+    return config.replace(U_inf=float(U))
+
+
 def _modes_at(task):
     """Work item of the grids (top level, so that workers can unpickle it): the
     LinearModes at one U∞, or (None, message) when ``skip`` and there is no
@@ -262,7 +292,7 @@ def _modes_at(task):
 
     config, U, damping, engine_wrapper, skip = task
     try:
-        return linear_modes(config.replace(U_inf=float(U)), damping, engine_wrapper=engine_wrapper), None
+        return linear_modes(_at_speed(config, U), damping, engine_wrapper=engine_wrapper), None
     except (SimulationError, ValueError, np.linalg.LinAlgError) as exc:
         if not skip:
             raise
@@ -276,7 +306,7 @@ def _refine_crossing(task):
     config, a, b, damping, which, engine_wrapper, xtol = task
 
     def g(U):
-        lm = linear_modes(config.replace(U_inf=float(U)), damping, engine_wrapper=engine_wrapper)
+        lm = linear_modes(_at_speed(config, U), damping, engine_wrapper=engine_wrapper)
         return _max_growth(lm, which)
 
     return float(brentq(g, a, b, xtol=xtol))
@@ -377,6 +407,14 @@ def critical_speed(
     The grid points, and then the brackets, are independent and run on
     ``executor`` (:func:`~flutter_env.analysis.parallel.map_points`: default
     local processes, ``workers=1`` serial); the result does not depend on it.
+
+    For ``aero="unsteady"`` the growth rates are those of the structural modes
+    (:mod:`.linear_unsteady`) and each grid speed holds the structure fixed
+    (E, m, and the typical section's ω_α: U_star = U∞/(b ω_α) with the ω_α of
+    ``config``), with Δt shortened where U∞Δt would exceed 0.1 b
+    (:func:`~flutter_env.analysis.linear_unsteady.speed_config`); a speed
+    without a static equilibrium (the branch from the unloaded segment folds)
+    is skipped or raises like any other.
     """
     from .parallel import map_points
 
