@@ -152,8 +152,12 @@ def aerodynamic_matrix(k: float, a: float, circulation=theodorsen_function) -> n
 
     Built from :func:`theodorsen_loads` with b = U = 1 and ρ = 1/π (so that
     ω̄ = k and the reference π ρ b² = 1): the column for a unit ξ (or α) is
-    [−L, M_ea]/k².
+    [−L, M_ea]/k². ``circulation`` may instead be a whole load model: an object
+    with a method ``aerodynamic_matrix(k, a)`` returning 𝒜 (e.g. measured loads,
+    :class:`~flutter_env.analysis.unsteady_validation.MeasuredAerodynamics`).
     """
+    if hasattr(circulation, "aerodynamic_matrix"):
+        return np.asarray(circulation.aerodynamic_matrix(float(k), a), dtype=complex)
     lift, moment = theodorsen_loads([1.0, 0.0], [0.0, 1.0], k, a, rho=1.0 / np.pi, circulation=circulation)
     return np.array([-lift, moment]) / float(k) ** 2
 
@@ -513,10 +517,12 @@ def flutter_speed(
         between which the crossing is bracketed. Default: ``n_speeds`` points up
         to ``speed_max`` (default 4 √(μ r_α²)). For "k" the reduced frequencies
         are chosen to cover the same speed range.
-    circulation : callable, optional
+    circulation : callable or load model, optional
         A circulation function k ↦ C(k) (vectorised, k ≥ 0) to use in place of
         the aero's own in the p-k and k methods, with Theodorsen's load structure
-        (e.g. a measured one, :class:`~flutter_env.analysis.unsteady_validation.MeasuredCirculation`).
+        (e.g. a measured one, :class:`~flutter_env.analysis.unsteady_validation.MeasuredCirculation`);
+        or an object with ``aerodynamic_matrix(k, a)`` that replaces the loads
+        altogether (:func:`aerodynamic_matrix`).
 
     Returns
     -------
@@ -541,8 +547,11 @@ def flutter_speed(
         raise ValueError(f"method must be one of {METHODS[aero]} for aero={aero!r}, got {method!r}")
     if circulation is None:
         circulation = theodorsen_function if aero == "theodorsen" else jones_circulation_function
-    elif not callable(circulation) or method == "eigen":
-        raise ValueError(f"circulation must be a callable C(k), used by the 'pk' and 'k' methods, got {circulation!r}")
+    elif not (callable(circulation) or hasattr(circulation, "aerodynamic_matrix")) or method == "eigen":
+        raise ValueError(
+            "circulation must be a callable C(k) or a load model with aerodynamic_matrix(k, a), used by the 'pk' "
+            f"and 'k' methods, got {circulation!r}"
+        )
     grid = _speed_grid(params, speeds, speed_max, n_speeds)
 
     if method == "eigen":

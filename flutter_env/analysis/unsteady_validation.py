@@ -45,6 +45,10 @@ Measurements
 * :class:`MeasuredCirculation`: a C(k) interpolated between measured points,
   to run the p-k method of :mod:`~flutter_env.analysis.theodorsen` with the
   panel model's own circulation function.
+* :class:`MeasuredAerodynamics`: the panel model's whole harmonic load model
+  (lift and moment per unit plunge and pitch, measured about the quarter chord
+  and moved to any elastic axis), for the p-k method in place of Theodorsen's
+  loads altogether.
 """
 
 from __future__ import annotations
@@ -62,11 +66,12 @@ from .._checks import real_number
 from ..aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow
 from ..fsi.section import SectionParameters
 from ..geometry import Airfoil
-from .theodorsen import theodorsen_function
+from .theodorsen import theodorsen_function, theodorsen_loads
 
 __all__ = [
     "FLUTTER_SETS",
     "HarmonicRun",
+    "MeasuredAerodynamics",
     "MeasuredCirculation",
     "THEODORSEN_K",
     "WAGNER_S",
@@ -441,6 +446,68 @@ class MeasuredCirculation:
     def __call__(self, k) -> np.ndarray:
         k = np.asarray(k, dtype=float)
         return self.scale * self.ratio(k) * theodorsen_function(k)
+
+
+def _theodorsen_transfer(k: float) -> np.ndarray:
+    """Theodorsen's [[L_h, L_α], [M_h, M_α]] about the quarter chord (b = U = ρ = 1; unit h in
+    semichords, positive down; unit α in rad; moment nose up) at reduced frequency k."""
+    lift, moment = theodorsen_loads([1.0, 0.0], [0.0, 1.0], k, -0.5)
+    return np.array([lift, moment])
+
+
+class MeasuredAerodynamics:
+    """The panel model's whole harmonic load model, measured, for the p-k method.
+
+    From harmonic plunge and pitch about the quarter chord (:func:`harmonic_run`,
+    a = −½) at each k: the transfer functions T = [[L_h, L_α], [M_h, M_α]] (lift
+    and quarter-chord moment per unit plunge, in semichords, and pitch, rad;
+    ρ = U = b = 1). Each entry's ratio to Theodorsen's is interpolated as in
+    :class:`MeasuredCirculation`. For an elastic axis at a, d = −½ − a semichords
+    from it to the quarter chord: motion about the axis is h_qc = ξ + d α, and the
+    moment about the axis M_ea = M_qc − d L, whence 𝒜(k) = [−L, M_ea]/(π k²)
+    (ρ = 1/π as in :func:`~flutter_env.analysis.theodorsen.aerodynamic_matrix`).
+    Passed as ``circulation`` to :func:`~flutter_env.analysis.theodorsen.flutter_speed`,
+    it replaces Theodorsen's loads entirely (apparent mass, lift slope, moment).
+    """
+
+    def __init__(self, k, transfer):
+        k = np.asarray(k, dtype=float)
+        T = np.asarray(transfer, dtype=complex)
+        if k.ndim != 1 or k.size < 2 or T.shape != (k.size, 2, 2):
+            raise ValueError(f"k (K,) and transfer (K, 2, 2) are needed, got shapes {k.shape} and {T.shape}")
+        if np.any(~np.isfinite(k)) or np.any(k <= 0) or np.any(np.diff(k) <= 0):
+            raise ValueError(f"k must be positive, finite and strictly increasing, got {k.tolist()!r}")
+        self.k, self.transfer = k, T
+        ratio = T / np.array([_theodorsen_transfer(q) for q in k])
+        x = np.log(k)
+        self._re = PchipInterpolator(x, ratio.real, axis=0, extrapolate=False)
+        self._im = PchipInterpolator(x, ratio.imag, axis=0, extrapolate=False)
+
+    @classmethod
+    def from_runs(cls, runs):
+        """From :class:`HarmonicRun` pairs (plunge and pitch about the quarter chord) at each k."""
+        ks = sorted({r.k for r in runs})
+        T = []
+        for k in ks:
+            by = {r.motion: r for r in runs if r.k == k}
+            if set(by) != {"plunge", "pitch"} or any(abs(r.a + 0.5) > 1e-12 for r in by.values()):
+                raise ValueError(f"need a plunge run and a quarter-chord pitch run at k = {k!r}")
+            # the motion is A sin ωt = Re(−iA e^{iωt}): per unit complex amplitude divide by −iA
+            col_h = np.array([by["plunge"].lift, by["plunge"].moment]) / (-1j * by["plunge"].amplitude)
+            col_a = np.array([by["pitch"].lift, by["pitch"].moment]) / (-1j * by["pitch"].amplitude)
+            T.append(np.column_stack([col_h, col_a]))
+        return cls(ks, T)
+
+    def transfer_at(self, k: float) -> np.ndarray:
+        x = math.log(min(max(float(k), self.k[0]), self.k[-1]))
+        return (self._re(x) + 1j * self._im(x)) * _theodorsen_transfer(k)
+
+    def aerodynamic_matrix(self, k: float, a: float) -> np.ndarray:
+        (Lh, La), (Mh, Ma) = self.transfer_at(k)
+        d = -0.5 - a
+        L_xi, L_alpha = Lh, Lh * d + La
+        M_xi, M_alpha = Mh - d * Lh, Mh * d + Ma - d * L_alpha
+        return np.array([[-L_xi, -L_alpha], [M_xi, M_alpha]]) / (math.pi * k**2)
 
 
 # ---------------------------------------------------------------------------
