@@ -14,16 +14,25 @@ __all__ = ["Airfoil", "GeometryError", "__version__"]
 # Episode length: 400 control steps (= flutter_env.envs.DEFAULT_MAX_EPISODE_STEPS).
 # gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point") gives the
 # batched AirfoilFlutterVectorEnv (flutter_env/envs/vector.py).
-for _id, _kwargs in (
-    ("AirfoilFlutter-v0", {"control": "damping"}),
-    ("AirfoilFlutterForcing-v0", {"control": "forcing"}),
+_V0 = ("flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv", "flutter_env.envs.vector:AirfoilFlutterVectorEnv")
+# v1: the typical section with a morphing trailing-edge segment on the unsteady flow
+# (flutter_env/envs/section_flutter.py): 400 control steps of 2 time units, ~11 cycle periods.
+_V1 = (
+    "flutter_env.envs.section_flutter:SectionFlutterEnv",
+    "flutter_env.envs.section_flutter:SectionFlutterVectorEnv",
+)
+for _id, _control, (_entry, _vector) in (
+    ("AirfoilFlutter-v0", "damping", _V0),
+    ("AirfoilFlutterForcing-v0", "forcing", _V0),
+    ("AirfoilFlutter-v1", "damping", _V1),
+    ("AirfoilFlutterForcing-v1", "forcing", _V1),
 ):
     if _id not in _registry:
         _register(
             id=_id,
-            entry_point="flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv",
-            vector_entry_point="flutter_env.envs.vector:AirfoilFlutterVectorEnv",
-            kwargs=_kwargs,
+            entry_point=_entry,
+            vector_entry_point=_vector,
+            kwargs={"control": _control},
             max_episode_steps=400,
         )
-del _id, _kwargs
+del _id, _control, _entry, _vector, _V0, _V1

@@ -148,3 +148,27 @@ def test_actuator_is_internal_to_the_section(f):
     scale = abs(st.lift) + abs(f) * 2
     assert abs(spring[0] + st.lift) <= 1e-10 * scale
     assert abs(spring[1] - st.moment) <= 1e-10 * scale
+
+
+def test_rigid_airfoil_on_the_unsteady_flow_is_at_its_angle_of_attack():
+    """structure="segment" with alpha != 0: the start, the step and the static equilibrium
+    all see the angle (the lift is the steady lift of the airfoil at that angle, and odd in it)."""
+    af, moving = segment_airfoil(n_panels=60)
+    lifts = {}
+    for alpha in (0.05, -0.05):
+        cfg = FlutterConfig(
+            airfoil=af, moving_nodes=moving, half_width=3, aero="unsteady", alpha=alpha, dt=0.1, E=0.5, mass=5.0,
+            pretension=0.75,
+        )  # fmt: skip
+        model = FlutterModel(cfg)
+        L0 = model.steady_lift
+        assert abs(L0) > 0.25
+        model.reset()
+        res = model.advance(20, damping=2.0)
+        eq = model.equilibrium(full=True)
+        model.set_state_vector(eq.state)
+        model.advance(1)
+        for value in (res.lift[-1], model.state.lift):
+            assert abs(value - L0) <= 0.02 * abs(L0)
+        lifts[alpha] = model.state.lift
+    assert abs(lifts[0.05] + lifts[-0.05]) <= 1e-10 * abs(lifts[0.05])

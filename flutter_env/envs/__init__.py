@@ -1,9 +1,12 @@
 """Gymnasium environments of active flutter control (paper §7).
 
 ``AirfoilFlutter-v0`` (damping control) and ``AirfoilFlutterForcing-v0``
-(force control) are registered by ``import flutter_env``; see
-:class:`AirfoilFlutterEnv` for the spaces, rewards and arguments, and
-:class:`AirfoilFlutterVectorEnv` (their ``vector_entry_point``) for N envs
+(force control), the paper's model, and ``AirfoilFlutter-v1`` /
+``AirfoilFlutterForcing-v1``, the typical section with a morphing trailing
+edge on the unsteady flow, are registered by ``import flutter_env``; see
+:class:`AirfoilFlutterEnv` and :class:`SectionFlutterEnv` for the spaces,
+rewards and arguments, and :class:`AirfoilFlutterVectorEnv` /
+:class:`SectionFlutterVectorEnv` (their ``vector_entry_point``) for N envs
 stepped as one batch.
 """
 
@@ -16,6 +19,7 @@ from .airfoil_flutter import (
     AirfoilFlutterEnv,
 )
 from .control import ObservationScales, OperatingPoint, operating_point
+from .section_flutter import SectionFlutterEnv, SectionFlutterVectorEnv, reference_cycle, v1_config
 from .vector import AirfoilFlutterVectorEnv, make_sb3_vec_env
 
 __all__ = [
@@ -28,6 +32,10 @@ __all__ = [
     "AirfoilFlutterVectorEnv",
     "ObservationScales",
     "OperatingPoint",
+    "SectionFlutterEnv",
+    "SectionFlutterVectorEnv",
     "make_sb3_vec_env",
     "operating_point",
+    "reference_cycle",
+    "v1_config",
 ]

@@ -178,6 +178,8 @@ class OneStepMap:
         self.capacity = int(capacity)
         self.run = UnsteadyRun(model, self.capacity)
         self.layout = StateLayout.of(model, self.run)
+        if not self.layout.section:  # (q is not in the state: the rigid airfoil's angle, fixed)
+            self.run.q[:, 1] = cfg.alpha
         self.fallbacks = 0
 
     def __call__(self, X, damping=None, force=None) -> np.ndarray:
@@ -212,8 +214,9 @@ class OneStepMap:
     def _prepare(self, X, c, f):
         run, N = self.run, X.shape[0]
         self.layout.write(run, X)
-        if not self.layout.section:
-            run.q[:N] = 0.0
+        if not self.layout.section:  # the rigid airfoil, held at the angle of attack
+            run.q[:N, 0] = 0.0
+            run.q[:N, 1] = self.model.config.alpha
             run.qd[:N] = 0.0
             run.qdd[:N] = 0.0
         run.nstep[:N] = _REGULAR_STEP

@@ -259,8 +259,8 @@ class UnsteadyFlutterModel:
             s0 = (0.0, self.config.section.alpha0, 0.0, 0.0) if section_state is None else section_state
             q = np.array(s0[:2], dtype=float)
             qd = np.array(s0[2:], dtype=float)
-        else:
-            q = np.zeros(2)
+        else:  # the rigid airfoil, held at the angle of attack
+            q = np.array([0.0, self.config.alpha])
             qd = np.zeros(2)
         kin = Kinematics(alpha=q[1], h=q[0], alpha_dot=qd[1], h_dot=qd[0])
         flow = UnsteadyFlow(self.base_nodes, self.flow_config, kin, start="steady")
