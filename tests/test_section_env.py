@@ -65,6 +65,24 @@ def test_reference_cycle_is_above_the_flutter_speed_only():
         sf.reference_cycle(cfg, transient=1500.0)
 
 
+def test_other_speeds_keep_the_nominal_observation_scaling():
+    """Below the flutter speed (U/U_F = 0.9) the env exists with the perturbation start and
+    the motion decays; its observations are scaled as the default env's (one policy, one
+    scaling), while its reward's L0 is its own static equilibrium's."""
+    default = sf.SectionFlutterEnv()
+    slow = sf.SectionFlutterEnv(U_ratio=0.9, start="perturbation")
+    assert slow.ref is default.ref
+    for key, val in default.scales.items():
+        np.testing.assert_array_equal(slow.scales[key], val)
+    assert slow.own.lift_eq != default.own.lift_eq
+    slow.reset(seed=0, options={"pitch_kick": 0.05})
+    pitch = [slow.step(np.array([-1.0], dtype=np.float32))[4]["pitch"] for _ in range(300)]
+    early, late = np.ptp(pitch[:60]), np.ptp(pitch[-60:])
+    assert late < 0.5 * early
+    with pytest.raises(Exception, match="no oscillation|did not settle"):
+        sf.SectionFlutterEnv(U_ratio=0.9)  # no cycle to start on
+
+
 @pytest.mark.parametrize("env_id", IDS)
 def test_vector_env_equals_single_envs(env_id):
     N, steps = 3, 12

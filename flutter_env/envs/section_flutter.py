@@ -221,6 +221,45 @@ def _frequency(t, x) -> float:
 _REFERENCES: dict = {}
 
 
+@dataclass(frozen=True)
+class StaticReference:
+    """The static equilibrium of one configuration (:meth:`UnsteadyFlutterModel.equilibrium`):
+    its lift (L0 of the reward), (h, α), points, and the segment's normal stiffness there;
+    ``lift_rigid`` the steady lift of the undeformed airfoil held at α0."""
+
+    lift_eq: float
+    lift_rigid: float
+    q_eq: np.ndarray
+    xi_eq: np.ndarray
+    xi_star: np.ndarray
+    normal_stiffness: float
+    snapshots: tuple = ()
+
+
+def static_reference(config: FlutterConfig) -> StaticReference:
+    """The :class:`StaticReference` of ``config`` (cached per process); raises
+    SimulationError (EquilibriumError) when there is none: static divergence."""
+    key = ("static", ctl.config_key(config))
+    if key in _REFERENCES:
+        return _REFERENCES[key]
+    model = FlutterModel(config)
+    eq = model.equilibrium(full=True)
+    k = model.k
+    # the equilibrium's lift: the stepper's own at the fixed point
+    model.set_state_vector(eq.state)
+    model.advance(1)
+    out = StaticReference(
+        lift_eq=float(model.state.lift),
+        lift_rigid=float(model.steady_lift),
+        q_eq=np.array(eq.q, dtype=float),
+        xi_eq=np.array(eq.xi),
+        xi_star=np.array(model.xi_star),
+        normal_stiffness=float(np.abs(np.diag(eq.stiffness)[k : 2 * k]).mean()),  # ∂F_y/∂y per point
+    )
+    _REFERENCES[key] = out
+    return out
+
+
 def reference_cycle(
     config: FlutterConfig,
     segment_damping: float = DEFAULT_SEGMENT_DAMPING,
@@ -238,15 +277,10 @@ def reference_cycle(
     key = (ctl.config_key(config), float(segment_damping), int(substeps), float(transient), float(periods))
     if key in _REFERENCES:
         return _REFERENCES[key]
+    st = static_reference(config)
     model = FlutterModel(config)
-    eq = model.equilibrium(full=True)
     k = model.k
-    lift_rigid = model.steady_lift
-    # the equilibrium's lift: the steady flow about it
-    model.reset(perturbation=eq.xi - model.xi_star, section_state=(eq.q[0], eq.q[1], 0.0, 0.0))
-    lift_eq = float(model.state.lift)
-    stiff = np.abs(np.diag(eq.stiffness)[k : 2 * k]).mean()  # ∂F_y/∂y per point
-    model.reset(perturbation=eq.xi - model.xi_star, section_state=(eq.q[0], eq.q[1] + 0.06, 0.0, 0.0))
+    model.reset(perturbation=st.xi_eq - model.xi_star, section_state=(st.q_eq[0], st.q_eq[1] + 0.06, 0.0, 0.0))
     dt = config.dt
     c = np.full(k, float(segment_damping))
     res = model.advance(int(round(transient / dt)), damping=c)
@@ -282,13 +316,22 @@ def reference_cycle(
     xi = np.concatenate(xi_rec)
     phi = np.concatenate(phi_rec)
     lift = np.concatenate(lift_rec)
+    # a limit cycle keeps its amplitude over the window (a decaying transient does not)
+    n_per = max(2, int(round(2 * math.pi / w / dt)))
+    first, last = np.ptp(q[:n_per, 1]), np.ptp(q[-n_per:, 1])
+    if not last >= 0.95 * first or last < 1e-5:
+        raise SimulationError(
+            f"the uncontrolled v1 run has no oscillation to sample that keeps its amplitude: pitch range "
+            f"{math.degrees(first):.3g} deg over the window's first period, {math.degrees(last):.3g} deg over its "
+            f"last (U_star = {config.U_star:.4g}; below the flutter speed the motion decays)"
+        )
     ref = ReferenceCycle(
-        lift_eq=lift_eq,
-        lift_rigid=float(lift_rigid),
-        q_eq=np.array(eq.q, dtype=float),
-        xi_eq=np.array(eq.xi),
-        xi_star=np.array(model.xi_star),
-        normal_stiffness=float(stiff),
+        lift_eq=st.lift_eq,
+        lift_rigid=st.lift_rigid,
+        q_eq=st.q_eq,
+        xi_eq=st.xi_eq,
+        xi_star=st.xi_star,
+        normal_stiffness=st.normal_stiffness,
         mean_q=q.mean(axis=0),
         amplitude_q=0.5 * np.ptp(q, axis=0),
         mean_xi=xi.mean(axis=0),
@@ -393,7 +436,7 @@ class _Batch:
     def load_model(self, e: int, model) -> None:
         self.run.load(e, model)
 
-    def step(self, active, c_total, c_ctrl, force, substeps, ref: ReferenceCycle, F_max) -> _StepResult:
+    def step(self, active, c_total, c_ctrl, force, substeps, alpha_eq, pitch_scale, F_max) -> _StepResult:
         run, N, k = self.run, self.N, self.k
         v_prev = run.v.copy()
         run.damping[:] = c_total
@@ -441,7 +484,7 @@ class _Batch:
             message[e] = res.message or f"the compiled step stopped with status {code} at t = {model.state.t:.6g}"
         with np.errstate(invalid="ignore"):
             mean_lift = np.where(n_done > 0, np.nanmean(np.where(np.isnan(lift), np.nan, lift), axis=1), run.lift)
-            x = (alpha - ref.q_eq[1]) / ref.pitch_amplitude
+            x = (alpha - alpha_eq) / pitch_scale
             pitch_ms = np.where(n_done > 0, np.nanmean(x**2, axis=1), 0.0)
         # the actuator's force and power at the substeps' time centres t_n
         vc = 0.5 * (vh[:, :-1] + vh[:, 1:])
@@ -670,7 +713,15 @@ class SectionFlutterEnv(gym.Env):
                 f"{2 * self.config.mass / self.config.dt:g}: the damper would reverse the velocity every step"
             )
         self.U_ratio = float(U_ratio)
-        self.ref = reference_cycle(self.config, self.segment_damping, self.substeps)
+        # the observation's reference (offsets, scales, the amplitude penalty's unit): the cycle at
+        # the nominal U/U_F, whatever this env's U_ratio, so that one policy sees one scaling
+        nominal = self.config.replace(U_star=DEFAULT_U_RATIO * V1_FLUTTER_SPEED)
+        self.ref = reference_cycle(nominal, self.segment_damping, self.substeps)
+        # this env's own: the static equilibrium (L0) and, for the attractor start, its cycle
+        if start == "attractor":
+            self.own = reference_cycle(self.config, self.segment_damping, self.substeps)
+        else:
+            self.own = static_reference(self.config)
         self.k = k = len(self.config.moving_nodes)
         self.n_points = k
         self.action_space = spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
@@ -715,7 +766,7 @@ class SectionFlutterEnv(gym.Env):
         unknown = sorted(set(opts) - {"pitch_kick"})
         if unknown:
             raise ValueError(f"reset options {unknown} are not known; known: ['pitch_kick']")
-        ref = self.ref
+        ref = self.own
         if "pitch_kick" not in opts and self.start == "attractor":
             return ref.snapshots[int(self.np_random.integers(len(ref.snapshots)))]
         if "pitch_kick" in opts:
@@ -781,7 +832,7 @@ class SectionFlutterEnv(gym.Env):
 
     def finish_step(self, run, e, res: _StepResult, action_applied, c_ctrl, force_e) -> tuple:
         """Reward, termination and info of env e after a batched step."""
-        ref = self.ref
+        ref = self.own
         nd = int(res.n_done[e])
         mean_lift = float(res.mean_lift[e])
         self._t += nd * self.config.dt
@@ -804,9 +855,8 @@ class SectionFlutterEnv(gym.Env):
                 reason = "divergence"
                 message = f"{message}; {why}"
         terminated = reason is not None
-        gain = mean_lift - ref.lift_eq  # q∞ c = 1 (chord 2, ρ = U∞ = 1) ... divided below
-        qc = 0.5 * self.config.rho * self.config.U_inf**2 * 2.0
-        gain /= qc
+        qc = 0.5 * self.config.rho * self.config.U_inf**2 * 2.0  # q∞ c (= 1: chord 2, ρ = U∞ = 1)
+        gain = (mean_lift - ref.lift_eq) / qc
         amp_term = -self.amplitude_penalty * float(res.pitch_ms[e])
         ctl_term = -self.control_cost_weight * float(res.cost[e])
         reward = gain + amp_term + ctl_term - (self.termination_penalty if terminated else 0.0)
@@ -839,7 +889,7 @@ class SectionFlutterEnv(gym.Env):
         return obs, float(reward), terminated, info
 
     def reset_info(self, run, e) -> dict:
-        ref = self.ref
+        ref = self.own
         q = run.q[e]
         qc = 0.5 * self.config.rho * self.config.U_inf**2 * 2.0
         self._hist["t"].append(0.0)
@@ -881,7 +931,14 @@ class SectionFlutterEnv(gym.Env):
         applied = self.apply_action(a)
         c_tot, c_ctrl, force = self.controls(applied)
         res = self._batch.step(
-            np.ones(1, dtype=bool), c_tot[None], c_ctrl[None], force[None], self.substeps, self.ref, self.F_max
+            np.ones(1, dtype=bool),
+            c_tot[None],
+            c_ctrl[None],
+            force[None],
+            self.substeps,
+            self.own.q_eq[1],
+            self.ref.pitch_amplitude,
+            self.F_max,
         )
         obs, reward, terminated, info = self.finish_step(self._batch.run, 0, res, applied, c_ctrl, force)
         if terminated:
@@ -914,7 +971,7 @@ def _render_frame(env: SectionFlutterEnv, run, e: int, magnification: float = 10
     from matplotlib.figure import Figure
 
     model = env._batch.models[e] if env._batch is not None else FlutterModel(env.config)
-    ref = env.ref
+    ref = env.own
     xi = ref.xi_star + magnification * (run.xi[e] - ref.xi_star)
     z = model.nodes_for(xi)
     h, alpha = run.q[e]
@@ -1042,7 +1099,9 @@ class SectionFlutterVectorEnv(VectorEnv):
             applied[j] = env.apply_action(float(acts[j, 0]))
             c_tot[j], c_ctrl[j], force[j] = env.controls(applied[j])
         e0 = self.envs[0]
-        res = self.batch.step(active, c_tot, c_ctrl, force, e0.substeps, e0.ref, e0.F_max)
+        res = self.batch.step(
+            active, c_tot, c_ctrl, force, e0.substeps, e0.own.q_eq[1], e0.ref.pitch_amplitude, e0.F_max
+        )
         for j in np.flatnonzero(active):
             obs, r, t, info = self.envs[j].finish_step(self.batch.run, j, res, applied[j], c_ctrl[j], force[j])
             self._obs[j] = self.envs[j].noisy(obs)
