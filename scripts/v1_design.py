@@ -21,6 +21,9 @@ figure of the cycles (default docs/section_flutter/cycles.png):
   (a(t) = sin ω_F t on the held section, first harmonic of the response);
 * what full-scale damping and full-scale constant forcing do to the cycle
   (1,500 time units from the cycle);
+* the uncontrolled cycle's pitch amplitude at U/U_F = 1.02-1.5, swept up and
+  then down, each speed continued from the last state (1,200 time units each;
+  figure lco_sweep.png beside the other);
 * the cost of an env step of v1 against v0 (one process, same run).
 
 ``--quick`` shortens the runs (for a check that the script works).
@@ -224,6 +227,18 @@ def main(argv=None) -> int:
         env.close()
     out["control_effects"] = {"duration": T_ctrl, **effects}
 
+    # -- the cycle's amplitude against U/U_F, swept up and then down (continuation)
+    print("limit-cycle sweep up and down ...", flush=True)
+    ratios = [1.02, 1.05, 1.1, 1.15, 1.2, 1.3, 1.4, 1.5]
+    sweep = {"U_ratio": ratios, "up": [], "down": []}
+    snap = None
+    for direction, seq in (("up", ratios), ("down", ratios[::-1])):
+        for ur in seq:
+            amp, snap = _cycle_at(sf, ur, snap, 300.0 if args.quick else 1200.0)
+            sweep[direction].append(amp)
+    sweep["down"] = sweep["down"][::-1]
+    out["lco_sweep"] = sweep
+
     # -- cost of an env step, v1 against v0 (same process)
     print("cost per env step ...", flush=True)
     cost = {}
@@ -247,8 +262,53 @@ def main(argv=None) -> int:
     with open(args.json, "w") as fh:
         json.dump(out, fh, indent=2)
     _figure(args.figure, traces, ref, qc)
+    _sweep_figure(os.path.join(os.path.dirname(args.figure), "lco_sweep.png"), out["lco_sweep"])
     _print(out)
     return 0
+
+
+def _cycle_at(sf, U_ratio, snap, duration):
+    """Pitch amplitude (deg, half peak-to-peak over the last fifth) after ``duration``
+    uncontrolled time units at ``U_ratio``, from the state ``snap`` (a run's arrays; None:
+    the static equilibrium with the pitch raised by 0.02 rad); and the final state."""
+    from flutter_env.fsi import FlutterModel
+    from flutter_env.fsi import unsteady_fast as uf
+
+    cfg = sf.v1_config(U_ratio=U_ratio)
+    model = FlutterModel(cfg)
+    run = uf.UnsteadyRun(model, 1)
+    if snap is None:
+        st = sf.static_reference(cfg)
+        model.reset(perturbation=st.xi_eq - st.xi_star, section_state=(st.q_eq[0], st.q_eq[1] + 0.02, 0.0, 0.0))
+        run.load(0, model)
+    else:
+        sf._restore(run, 0, snap)
+    run.damping[0] = sf.DEFAULT_SEGMENT_DAMPING
+    n = int(duration / cfg.dt)
+    run.run(n, np.ones(1, dtype=bool))
+    if int(run.status[0]) != uf.STATUS_OK:
+        return float("nan"), None
+    alpha = run.rec_q[0, n - n // 5 : n, 1]
+    return float(np.degrees(0.5 * np.ptp(alpha))), sf._snapshot(run, 0)
+
+
+def _sweep_figure(path, sweep):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(sweep["U_ratio"], sweep["up"], "o-", label="swept up")
+    ax.plot(sweep["U_ratio"], sweep["down"], "s--", mfc="none", label="swept down")
+    ax.set_xlabel("U / U_F")
+    ax.set_ylabel("pitch amplitude (deg)")
+    ax.set_title("AirfoilFlutter-v1: uncontrolled limit cycle (β_α = 40)", fontsize=10)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def _figure(path, traces, ref, qc):
@@ -308,6 +368,11 @@ def _print(out):
                 f"| {label} | {e['status']} | pitch amp {e['pitch_amplitude_deg_last_half']:.3f}° | "
                 f"mean C_L {e['mean_CL_last_half']:.4f} | gain {e['lift_gain_last_half']:+.4f} |"
             )
+    sw = out["lco_sweep"]
+    print("\n## Limit-cycle pitch amplitude (deg) against U/U_F")
+    print("| U/U_F | " + " | ".join(f"{u:g}" for u in sw["U_ratio"]) + " |")
+    print("| up | " + " | ".join(f"{a:.3f}" for a in sw["up"]) + " |")
+    print("| down | " + " | ".join(f"{a:.3f}" for a in sw["down"]) + " |")
     print("\n## Cost per env step")
     for key, val in out["cost_per_env_step_s"].items():
         print(f"| {key} | {1e3 * val:.2f} ms |")
