@@ -5,7 +5,9 @@ A policy specification is a string:
     uncontrolled          the neutral action (no damping, no force)
     random                uniform actions from the action space (seeded)
     constant:<v>          the same action v ∈ [-1, 1] for every actuator
-    feedback:<g1,g2,...>  a linear law a = clip(g · obs + b) (see FeedbackPolicy)
+    feedback:<g1,g2,...>  a linear law a = clip(g · obs + b) (see FeedbackPolicy; on v1 the
+                          section's block, agents.section_policies.SectionFeedbackPolicy)
+    lqr[:q_h,q_alpha,r]   v1 only: LQR on Jones's model of the section (agents.section_policies)
     ppo:<path>            a stable-baselines3 PPO run folder or model .zip
 
 Loading a ``ppo:`` model unpickles code: only load files you trust.
@@ -25,7 +27,7 @@ import numpy as np
 
 import flutter_env  # noqa: F401  (registers the ids)
 
-ENV_IDS = ("AirfoilFlutter-v0", "AirfoilFlutterForcing-v0")
+ENV_IDS = ("AirfoilFlutter-v0", "AirfoilFlutterForcing-v0", "AirfoilFlutter-v1", "AirfoilFlutterForcing-v1")
 #: Observation entries per moving point (see AirfoilFlutterEnv's docstring).
 OBS_PER_POINT = 6
 
@@ -34,14 +36,17 @@ class AgentError(ValueError):
     """Bad input to the agents' tools (unknown id, policy spec, model file)."""
 
 
-#: The env class every id the agents accept must make.
-ENTRY_POINT = "flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv"
+#: The env classes every id the agents accept must make (the paper's model, v0; the typical section, v1).
+ENTRY_POINTS = (
+    "flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv",
+    "flutter_env.envs.section_flutter:SectionFlutterEnv",
+)
 
 
 def flutter_env_ids() -> list[str]:
-    """Every registered id whose entry point is flutter-env's AirfoilFlutterEnv
-    (the two built-in ids first, then any registered by the user)."""
-    extra = sorted(k for k, spec in gym.registry.items() if spec.entry_point == ENTRY_POINT and k not in ENV_IDS)
+    """Every registered id whose entry point is one of flutter-env's env classes
+    (the built-in ids first, then any registered by the user)."""
+    extra = sorted(k for k, spec in gym.registry.items() if spec.entry_point in ENTRY_POINTS and k not in ENV_IDS)
     return list(ENV_IDS) + extra
 
 
@@ -345,7 +350,7 @@ class PPOPolicy:
         if self.trained_env_id is None:
             warnings.warn(
                 f"model {str(model_path)!r} records no env id (no {ENV_ID_ATTRIBUTE!r} in the file, no config.yml"
-                f" or rl-zoo3 args.yml beside it) and {', '.join(ENV_IDS)} have the same spaces: make sure it was"
+                f" or rl-zoo3 args.yml beside it) and ids of one version have the same spaces: make sure it was"
                 f" trained on {env_id!r}",
                 UserWarning,
                 stacklevel=2,
@@ -380,6 +385,12 @@ class PPOPolicy:
         return np.clip(action, -1.0, 1.0).astype(np.float32)
 
 
+def _is_section(env) -> bool:
+    from .section_policies import is_section_env
+
+    return is_section_env(env)
+
+
 def make_policy(spec: str, env: gym.Env, seed: int | None = None):
     """A callable obs -> action for a policy specification (see module doc)."""
     kind, _, arg = spec.partition(":")
@@ -402,6 +413,21 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
             raise AgentError(f"constant action must lie in [-1, 1], got {v!r}")
         a = np.full(env.action_space.shape, v, dtype=np.float32)
         return lambda obs: a
+    if kind == "feedback" and _is_section(env):
+        from .section_policies import SECTION_OBS, SectionFeedbackPolicy
+
+        fb = parse_feedback(arg)
+        if fb.gains.size > SECTION_OBS:
+            raise AgentError(
+                f"feedback on a v1 env takes at most {SECTION_OBS} gains (h, alpha, h_dot, alpha_dot), got {arg!r}"
+            )
+        return SectionFeedbackPolicy(gains=fb.gains, bias=fb.bias)
+    if kind == "lqr":
+        if not _is_section(env):
+            raise AgentError("lqr is designed on the typical section: it needs a v1 env (AirfoilFlutter[Forcing]-v1)")
+        from .section_policies import LQRPolicy, parse_lqr
+
+        return LQRPolicy(env, **parse_lqr(arg))
     if kind == "feedback":
         fb = parse_feedback(arg)
         base = env.unwrapped
@@ -416,5 +442,6 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
             raise AgentError("ppo policy needs a path: ppo:<run folder or model.zip>")
         return PPOPolicy(arg, env)
     raise AgentError(
-        f"unknown policy {spec!r}; use uncontrolled, random, constant:<v>, feedback:<g1,g2,...>, or ppo:<path>"
+        f"unknown policy {spec!r}; use uncontrolled, random, constant:<v>, feedback:<g1,g2,...>, lqr[:q_h,q_alpha,r]"
+        " (v1) or ppo:<path>"
     )

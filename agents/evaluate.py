@@ -52,7 +52,7 @@ def run_episode(env: gym.Env, policy, seed: int, keep_history: bool = False) -> 
         obs, reward, terminated, truncated, info = env.step(action)
         gains.append(float(info["lift_gain"]))
         rewards.append(float(reward))
-        disp.append(np.asarray(info["displacement"]))
+        disp.append(info["pitch"] if "pitch" in info else np.asarray(info["displacement"]))
         t = float(info.get("time", t_prev))
         p = np.asarray(info.get("actuator_power", 0.0), dtype=float)
         energy += float(np.sum(np.abs(p))) * (t - t_prev)
@@ -62,6 +62,11 @@ def run_episode(env: gym.Env, policy, seed: int, keep_history: bool = False) -> 
         lifts.append(float(info["lift"]))
         if terminated:
             reason = str(info.get("termination_reason", ""))
+    return _record(seed, gains, rewards, disp, energy, times, lifts, info, terminated, reason, keep_history)
+
+
+def _record(seed, gains, rewards, disp, energy, times, lifts, info, terminated, reason, keep_history) -> dict:
+    """One episode's summary (both the single-env and the batched path)."""
     mean_gain = float(info.get("episode_mean_lift_gain", np.mean(gains)))
     rec = {
         "seed": int(seed),
@@ -70,12 +75,67 @@ def run_episode(env: gym.Env, policy, seed: int, keep_history: bool = False) -> 
         "length": len(gains),
         "terminated": bool(terminated),
         "termination_reason": reason,
+        # v0: the segment's displacement; v1: the section's pitch (rad)
         "lco_amplitude": lco_amplitude(np.array(disp)),
         "actuator_energy": energy,
     }
     if keep_history:
         rec["history"] = {"time": times, "lift_gain": gains, "lift": lifts, "displacement": np.array(disp)}
     return rec
+
+
+def run_episodes_batched(env_id: str, policy_spec: str, seeds, env_kwargs=None, keep_history: bool = False) -> list:
+    """The episodes of ``seeds`` as one batched vector env (v1 ids): env j reset with seeds[j],
+    each with its own policy; the same trajectories as one env per episode
+    (tests/test_section_env.py), in one compiled call per control step."""
+    import gymnasium as gym
+
+    seeds = [int(x) for x in seeds]
+    N = len(seeds)
+    venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **(env_kwargs or {}))
+    try:
+        obs, _ = venv.reset(seed=seeds)
+        policies = [make_policy(policy_spec, venv.envs[j], seed=seeds[j]) for j in range(N)]
+        live = np.ones(N, dtype=bool)
+        hist = [dict(g=[], r=[], d=[], t=[], L=[], e=0.0, tp=0.0, info=None, term=False, reason="") for _ in range(N)]
+        while live.any():
+            idle = np.zeros(venv.single_action_space.shape)
+            acts = np.stack([policies[j](obs[j]) if live[j] else idle for j in range(N)])
+            obs, rew, term, trunc, info = venv.step(acts.astype(np.float32))
+            for j in np.flatnonzero(live):
+                h = hist[j]
+                one = {k: v[j] for k, v in info.items() if not k.startswith("_") and info.get("_" + k, np.ones(N))[j]}
+                h["g"].append(float(one["lift_gain"]))
+                h["r"].append(float(rew[j]))
+                h["d"].append(float(one["pitch"]))
+                t = float(one["time"])
+                h["e"] += float(np.sum(np.abs(np.asarray(one["actuator_power"], dtype=float)))) * (t - h["tp"])
+                h["tp"] = t
+                h["t"].append(t)
+                h["L"].append(float(one["lift"]))
+                h["info"] = one
+                if term[j] or trunc[j]:
+                    live[j] = False
+                    h["term"] = bool(term[j])
+                    h["reason"] = str(one.get("termination_reason", "")) if term[j] else ""
+        return [
+            _record(
+                seeds[j],
+                h["g"],
+                h["r"],
+                h["d"],
+                h["e"],
+                h["t"],
+                h["L"],
+                h["info"],
+                h["term"],
+                h["reason"],
+                keep_history,
+            )  # fmt: skip
+            for j, h in enumerate(hist)
+        ]
+    finally:
+        venv.close()
 
 
 def _episode(task) -> dict:
@@ -125,7 +185,11 @@ def evaluate(
         env.close()
     tasks = [(env_id, policy_spec, int(seed) + i, env_kwargs, keep_history) for i in range(episodes)]
     t0 = time.perf_counter()
-    records = map_points(_episode, tasks, executor, workers=workers, progress=verbose, desc=f"{policy_spec} episodes")
+    if env_id.endswith("-v1") and executor is None and workers in (None, 1):
+        records = run_episodes_batched(env_id, policy_spec, [t[2] for t in tasks], env_kwargs, keep_history)
+    else:
+        desc = f"{policy_spec} episodes"
+        records = map_points(_episode, tasks, executor, workers=workers, progress=verbose, desc=desc)
     wall = time.perf_counter() - t0
     if verbose:
         for i, rec in enumerate(records):

@@ -7,6 +7,8 @@ Zero control is a = -1 for AirfoilFlutter-v0 (c = 0) and a = 0 for
 AirfoilFlutterForcing-v0 (F = 0); both give the uncontrolled model.
 
     python scripts/evaluate_baseline.py --u-inf 0.5 1.0 1.5 --seeds 20 --out runs/baseline
+    python scripts/evaluate_baseline.py --env AirfoilFlutter-v1 --u-ratio 1.05 1.1 1.2 --seeds 20 \
+        --out docs/baseline_v1      # v1: the typical section (U/U_F instead of U∞)
     python scripts/evaluate_baseline.py --u-inf 1.0 --seeds 2 --max-steps 20 --substeps 5   # a quick check
     python scripts/evaluate_baseline.py ... --scheduler tcp://host:8786   # the episodes on a Dask cluster
 
@@ -261,10 +263,87 @@ def plot(episodes: list[Episode], summary: dict, out_dir: str, per_u: int = 3) -
     return files
 
 
+def run_v1(args, argv) -> int:
+    """The v1 baseline: uncontrolled episodes (the segment on its structural damping) from
+    the attractor at each U/U_F, batched per speed (agents.evaluate's batched path, the
+    same trajectories as single envs); pitch amplitude, frequency and lift gain."""
+    from agents.evaluate import run_episodes_batched
+
+    t0 = time.perf_counter()
+    summary, histories = {}, {}
+    for ur in args.u_ratio:
+        kw = {"U_ratio": ur}
+        if args.start is not None:
+            kw["start"] = args.start
+        recs = run_episodes_batched(args.env, "uncontrolled", list(range(args.seeds)), kw, keep_history=True)
+        amps, freqs, growths = [], [], []
+        for r in recs:
+            h = r["history"]
+            if r["terminated"]:
+                amps.append(float("nan"))
+                freqs.append(float("nan"))
+                growths.append(float("nan"))
+                continue
+            a, f, g = lco_metrics(h["time"], np.asarray(h["displacement"], dtype=complex), args.tail)
+            amps.append(a)
+            freqs.append(f)
+            growths.append(g)
+        summary[f"{ur:g}"] = {
+            "U_ratio": ur,
+            "episodes": len(recs),
+            "terminated": int(sum(r["terminated"] for r in recs)),
+            "episode_mean_lift_gain": mean_ci([r["mean_lift_gain"] for r in recs]),
+            "pitch_amplitude_deg": mean_ci(np.degrees(amps)),
+            "lco_frequency": mean_ci(freqs),
+            "lco_amplitude_growth": mean_ci(growths),
+        }
+        histories[ur] = recs[0]["history"]
+    result = {
+        "env": args.env,
+        "seeds": args.seeds,
+        "tail": args.tail,
+        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
+        "wall_time_s": time.perf_counter() - t0,
+        "summary": summary,
+    }
+    with open(os.path.join(args.out, "baseline.json"), "w") as f:
+        json.dump(result, f, indent=2)
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+        for i, (ur, h) in enumerate(histories.items()):
+            ax1.plot(h["time"], np.degrees(h["displacement"]), color=f"C{i}", lw=0.9, label=f"U/U_F = {ur:g}")
+            ax2.plot(h["time"], h["lift"], color=f"C{i}", lw=0.9)
+        ax1.set_ylabel("pitch α (deg)")
+        ax2.set_ylabel("C_L (step mean)")
+        ax2.set_xlabel("time (b/U∞)")
+        ax1.legend(fontsize=8)
+        fig.suptitle(f"{args.env}: uncontrolled episodes (seed 0)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(args.out, "time_histories.png"), dpi=110)
+        plt.close(fig)
+    except ImportError:
+        print('plots skipped: pip install "flutter-env[plot]"', file=sys.stderr)
+    for ur, s in summary.items():
+        g, a, f = s["episode_mean_lift_gain"], s["pitch_amplitude_deg"], s["lco_frequency"]
+        print(
+            f"U/U_F = {ur}: mean lift gain {g['mean']:+.4f} ± {g['ci95'] or 0:.1e}, pitch amplitude "
+            f"{a['mean'] if a['mean'] is not None else float('nan'):.3f} deg, frequency "
+            f"{f['mean'] if f['mean'] is not None else float('nan'):.5f}, terminated {s['terminated']}/{s['episodes']}"
+        )
+    print("wrote", os.path.join(args.out, "baseline.json"))
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--env", default="AirfoilFlutter-v0", help="registered id (default: %(default)s)")
-    p.add_argument("--u-inf", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0], help="list of U∞")
+    p.add_argument("--u-inf", type=float, nargs="+", default=[0.5, 1.0, 1.5, 2.0], help="list of U∞ (v0)")
+    p.add_argument("--u-ratio", type=float, nargs="+", default=[1.05, 1.1, 1.2], help="list of U/U_F (v1)")
     p.add_argument("--seeds", type=int, default=20, help="episodes per U∞ (seeds 0..N-1)")
     p.add_argument("--max-steps", type=int, default=None, help="episode length (default: the registered one)")
     p.add_argument("--substeps", type=int, default=None, help="leapfrog steps per control step")
@@ -278,6 +357,9 @@ def main(argv=None) -> int:
     if args.seeds < 1 or (args.workers is not None and args.workers < 1):
         p.error("--seeds and --workers must be >= 1")
 
+    os.makedirs(args.out, exist_ok=True)
+    if args.env.endswith("-v1"):
+        return run_v1(args, argv)
     env_id = args.env if ":" in args.env else f"flutter_env:{args.env}"
     env_kwargs = {}
     for key in ("substeps", "solver", "start"):

@@ -148,8 +148,8 @@ def test_unknown_env_id_suggests_close_ids():
         AgentError, match=r"unknown environment id 'AirfoilFluter-v0'.*did you mean 'AirfoilFlutter-v0'"
     ):
         check_env_id("AirfoilFluter-v0")
-    with pytest.raises(AgentError, match="AirfoilFlutterForcing-v0"):
-        ev.evaluate("AirfoilFlutterForcing-v1", "uncontrolled", episodes=1)
+    with pytest.raises(AgentError, match="AirfoilFlutterForcing-v1"):
+        ev.evaluate("AirfoilFlutterForcing-v2", "uncontrolled", episodes=1)
 
 
 def test_evaluate_cli_reports_errors(capsys):

@@ -52,3 +52,38 @@ AirfoilFlutterForcing-v0:
   learning_rate: 0.0003
   ent_coef: 0.0
   clip_range: 0.2
+# v1 (the typical section with a morphing trailing edge, on the unsteady flow): the v0
+# settings, with 65,536 steps = 16 rollouts of 16 x 256 (410 control steps per episode
+# of 400: each rollout spans most of an episode of every env) so that an agent trains in
+# about 5 minutes on this machine (the batched v1 env runs ~230 env steps/s at N = 16,
+# docs/benchmarks.md); the evaluation curves (agents/results/v1/) show where it stands.
+AirfoilFlutter-v1:
+  n_timesteps: 65536
+  policy: MlpPolicy
+  n_envs: 16
+  normalize: {norm_obs: true, norm_reward: true}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  callback:
+    - agents.callbacks.InitialAction: {value: -1.0}
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2
+AirfoilFlutterForcing-v1:
+  n_timesteps: 65536
+  policy: MlpPolicy
+  n_envs: 16
+  normalize: {norm_obs: true, norm_reward: true}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2

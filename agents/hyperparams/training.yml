@@ -15,3 +15,11 @@ AirfoilFlutterForcing-v0:
   vectorization: batched
   eval_freq: 32768
   eval_episodes: 4
+AirfoilFlutter-v1:
+  vectorization: batched
+  eval_freq: 16384
+  eval_episodes: 2
+AirfoilFlutterForcing-v1:
+  vectorization: batched
+  eval_freq: 16384
+  eval_episodes: 2
