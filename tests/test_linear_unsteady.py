@@ -282,6 +282,8 @@ def test_input_errors(fast_slow_at_4):
     for bad in (0.0, -1.0, np.nan):
         with pytest.raises(ValueError, match="amplitude"):
             mode_state(lm, bad)
+    with pytest.raises(ValueError, match="alias"):  # 10 samples over 60 time units: under one per period
+        simulated_rate(cfg, lm, 0, T=60.0, samples=10)
     for bad in ([], [2.0, 1.0], [0.0, 1.0], [[1.0, 2.0]]):
         with pytest.raises(ValueError, match="U_values"):
             speed_sweep(cfg, bad)
@@ -306,3 +308,56 @@ def test_a_defective_flow_eigenvalue_gets_no_share():
     idx, margin = select_structural(mu, share, 4)
     assert np.allclose(np.sort_complex(mu[idx]), np.sort_complex(np.linalg.eigvals(A)), rtol=0, atol=1e-12)
     assert margin > 1.0 - 1e-12
+
+
+def test_static_equilibrium_depends_on_rho_U2_over_E_only():
+    """At rest the loads are the steady flow's, ρU∞² times a function of the shape, and the rods'
+    force is E times one: the equilibrium depends on ρU∞²/E alone, and not on m. (U∞, E, m) =
+    (2, 1, 1), (1, 0.25, 1) and (1, 0.25, 10) put the point at the same ξ to 1e-9 of the bound;
+    the stored loads scale with E; (2, 1) and (1, 1) differ (the law is not vacuous)."""
+    from flutter_env.fsi.unsteady_map import static_equilibrium
+
+    def eq(U, E, m):
+        cfg = paper(U, pressure="paper", E=E, mass=m)
+        return cfg, static_equilibrium(FlutterModel(cfg, compute_lift=False))
+
+    cfg, a = eq(2.0, 1.0, 1.0)
+    _, b = eq(1.0, 0.25, 1.0)
+    _, c = eq(1.0, 0.25, 10.0)
+    _, d = eq(1.0, 1.0, 1.0)
+    bound = cfg.displacement_bound[0]
+    assert abs(a.xi[0] - b.xi[0]) < 1e-9 * bound
+    assert abs(b.xi[0] - c.xi[0]) < 1e-9 * bound
+    assert abs(a.point_load[0] - 4.0 * b.point_load[0]) < 1e-9 * abs(a.point_load[0])
+    assert abs(a.xi[0] - d.xi[0]) > 0.1 * bound
+
+
+def test_verdicts_follow_the_largest_structural_rate():
+    """The four verdicts on a hand-made sweep: σ = +2e-4 flutter; every σ < -1e-4 stable; the
+    largest σ within ±1e-4 neutral (even beside a damped mode); no equilibrium, or a real μ > 1
+    growing at 2e-4, divergence."""
+    from flutter_env.analysis.linear_unsteady import SpeedSweep, regions
+
+    growth = np.array([[2e-4, -3e-4], [-2e-4, -3e-4], [5e-5, -3e-4], [-5e-5, -2e-4], [np.nan, np.nan], [-2e-4, -3e-4]])
+    n = growth.shape[0]
+    U = np.arange(1.0, n + 1.0)
+    sweep = SpeedSweep(
+        config=paper(1.0),
+        U=U,
+        dt=np.full(n, 0.01),
+        growth=growth,
+        frequency=np.ones_like(growth),
+        real_rate=np.array([-np.inf] * 5 + [2e-4]),
+        real_positive=np.array([False] * 5 + [True]),
+        flow_rate=np.zeros(n),
+        displacement=np.zeros(n),
+        margin=np.ones(n),
+        failures={5.0: "no equilibrium"},
+    )
+    assert verdicts(sweep) == ["flutter", "stable", "neutral", "neutral", "divergence", "divergence"]
+    assert regions(sweep) == [
+        ("flutter", 1.0, 1.0),
+        ("stable", 2.0, 2.0),
+        ("neutral", 3.0, 4.0),
+        ("divergence", 5.0, 6.0),
+    ]

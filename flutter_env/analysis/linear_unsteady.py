@@ -59,6 +59,7 @@ from ..fsi.unsteady_map import OneStepMap, StateLayout, StaticEquilibrium, _stat
 from .linear import LinearModes
 
 __all__ = [
+    "SAMPLES_PER_PERIOD",
     "SimulatedRate",
     "UnsteadyLinearModes",
     "WAKE_STEP_BOUND",
@@ -400,6 +401,11 @@ class SimulatedRate:
         return abs(self.frequency - self.linear_frequency) / self.linear_frequency
 
 
+#: samples per period of the fastest structural mode in :func:`simulated_rate`'s record (at least):
+#: the second harmonics (the loads' quadratic part) stay below the Nyquist frequency
+SAMPLES_PER_PERIOD = 6
+
+
 def simulated_rate(
     config: FlutterConfig,
     modes: UnsteadyLinearModes,
@@ -418,7 +424,9 @@ def simulated_rate(
     linear one (by frequency) is the mode's.
 
     T defaults to 40 periods of the mode; ``amplitude`` to 1e-4 of the displacement bound
-    (the linear regime: the loads' nonlinearity enters at the amplitude squared).
+    (the linear regime: the loads' nonlinearity enters at the amplitude squared). A record
+    with fewer than SAMPLES_PER_PERIOD samples per period of the fastest structural mode
+    raises ValueError (aliased, its poles could be taken for the mode's).
     """
     from ..fsi.model import FlutterModel
     from .section_unsteady import matrix_pencil
@@ -434,6 +442,13 @@ def simulated_rate(
     n_steps = max(1, int(round(T / dt)))
     every = max(1, n_steps // samples)
     n_steps = every * (n_steps // every)
+    fastest = 2 * np.pi / float(np.max(modes.angular_frequency))
+    if every * dt > fastest / SAMPLES_PER_PERIOD:
+        raise ValueError(
+            f"{samples} samples over T = {T:g} lie {every * dt:g} apart, more than 1/{SAMPLES_PER_PERIOD} of the"
+            f" fastest structural period {fastest:g}: the record would alias the modes (and their second"
+            f" harmonics); raise samples to {int(np.ceil(n_steps * dt * SAMPLES_PER_PERIOD / fastest))} or shorten T"
+        )
     model.set_state_vector(mode_state(modes, amplitude, which))
     traj = model.simulate(n_steps * dt, damping=modes.damping, record_every=every, on_failure="truncate")
     if traj.status != "ok":
@@ -711,10 +726,11 @@ def hopf_points(sweep: SpeedSweep, *, damping=0.0, rel_step: float = 1e-4, xtol:
 
 
 def verdicts(sweep: SpeedSweep, neutral: float = NEUTRAL_RATE) -> list:
-    """Per speed: "divergence" (no equilibrium, or a real structural μ > 1 growing
-    faster than ``neutral``), "flutter" (an oscillatory structural mode with σ >
-    ``neutral``), "stable" (every |σ| ≤ ... with some σ < -``neutral``), or "neutral"
-    (every |σ| < ``neutral``)."""
+    """Per speed, by the largest structural growth rate: "divergence" (no equilibrium on the
+    branch from the unloaded segment, or a real structural μ > 1 growing faster than
+    ``neutral``), "flutter" (an oscillatory structural mode with σ > ``neutral``), "stable"
+    (every σ < -``neutral``), or "neutral" (the largest σ within ±``neutral``: an e-folding
+    time over 1/``neutral``)."""
     out = []
     for i, U in enumerate(sweep.U):
         if float(U) in sweep.failures or (sweep.real_positive[i] and sweep.real_rate[i] > neutral):
@@ -724,10 +740,10 @@ def verdicts(sweep: SpeedSweep, neutral: float = NEUTRAL_RATE) -> list:
         rates = np.concatenate([g, [sweep.real_rate[i]] if np.isfinite(sweep.real_rate[i]) else []])
         if np.any(g > neutral):
             out.append("flutter")
-        elif np.all(np.abs(rates) < neutral):
-            out.append("neutral")
-        else:
+        elif rates.size and np.all(rates < -neutral):
             out.append("stable")
+        else:
+            out.append("neutral")
     return out
 
 
