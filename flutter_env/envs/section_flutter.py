@@ -981,20 +981,22 @@ def _render_frame(env: SectionFlutterEnv, run, e: int, magnification: float = 10
     base = z_ea + (model.base_nodes - z_ea) * rot - 1j * h
     fig = Figure(figsize=(8, 4.5), dpi=100)
     FigureCanvasAgg(fig)
-    ax = fig.add_axes([0.06, 0.42, 0.9, 0.55])
+    ax = fig.add_axes([0.06, 0.42, 0.9, 0.5])
     ax.plot(base.real, base.imag, color="0.75", lw=1)
     ax.plot(Z.real, Z.imag, color="k", lw=1.2)
     pts = Z[list(model.moving)]
     ax.plot(pts.real, pts.imag, "o", color="tab:red", ms=4)
     G = run.G[e]
     dx = env.config.U_inf * env.config.dt
-    te = Z[0]
-    xw = te.real + dx * (np.arange(G.size) + 0.5)
+    # the body-frame wake: slots along the chord line behind the trailing edge, moving with the section
+    zw = model.base_nodes[0] + dx * (np.arange(G.size) + 0.5)
+    Zw = z_ea + (zw - z_ea) * rot - 1j * h
     gmax = max(np.abs(G).max(), 1e-12)
-    ax.scatter(xw, np.full(G.size, te.imag), c=G / gmax, cmap="coolwarm", vmin=-1, vmax=1, s=8)
+    ax.scatter(Zw.real, Zw.imag, c=G / gmax, cmap="coolwarm", vmin=-1, vmax=1, s=8)
     ax.set_aspect("equal")
     ax.set_xlim(-0.3, 2.4 + G.size * dx * 0.25)
-    ax.set_ylim(-1.2 - abs(h), 1.2 - abs(h) + 2 * abs(h) * 0)
+    yc = -float(env.ref.mean_q[0])  # the elastic axis's mean height on the nominal cycle (h is down)
+    ax.set_ylim(yc - 0.8, yc + 0.8)
     ax.set_title(
         f"{env.control}  t = {env._t:.0f}  α = {math.degrees(alpha):.2f}°  h = {h:.3f} b  (segment ×{magnification:g})",
         fontsize=9,
