@@ -31,11 +31,35 @@ CONSTANTS = {
     # damping: c = a + 1 (c_max = 2); the flutter's growth is neutral at c ≈ 0.32 (a ≈ -0.68)
     "AirfoilFlutter-v0": [-0.9, -0.85, -0.8, -0.75, -0.7, -0.6, -0.5, 0.0, 1.0],
     "AirfoilFlutterForcing-v0": [-1.0, -0.6, -0.3, -0.1, 0.3, 1.0],
+    # v1: damping c = 0.5 + 15 (a + 1)/2 per point; forcing a > 0 pushes the segment down (servo tab: C_L up)
+    "AirfoilFlutter-v1": [-0.5, 0.0, 1.0],
+    "AirfoilFlutterForcing-v1": [-0.5, 0.5, 0.8, 1.0],
 }
+#: LQR weights (q_h, q_alpha, r) tried on the v1 ids
+LQR_GRID = ["lqr:1,1,1", "lqr:1,10,0.1", "lqr:0,1,0.01", "lqr:1,1,10"]
 
 
 def feedback_grid(env_id: str) -> list[str]:
-    """Feedback specs: gains on (dx, dy, vx, vy, φ, dφ/dt), ';bias'."""
+    """Feedback specs: gains on (dx, dy, vx, vy, φ, dφ/dt), ';bias' (v0); on the section's
+    (h, α, ḣ, α̇) block (v1)."""
+    if env_id == "AirfoilFlutter-v1":
+        # bang-bang damper on the pitch rate or the pitch (either sign), and a proportional one
+        return [
+            "feedback:0,0,0,50;0",
+            "feedback:0,0,0,-50;0",
+            "feedback:0,50;0",
+            "feedback:0,-50;0",
+            "feedback:0,0,0,1;0",
+            "lqr:1,1,1",
+        ]
+    if env_id == "AirfoilFlutterForcing-v1":
+        # pitch-rate and pitch feedback about no push and about a push of 0.7
+        out = []
+        for bias in (0.0, 0.7):
+            for k in (-1.0, -0.3, 0.3, 1.0):
+                out.append(f"feedback:0,0,0,{k:g};{bias:g}")
+            out.append(f"feedback:0,-0.5;{bias:g}")
+        return out + LQR_GRID
     if env_id == "AirfoilFlutter-v0":
         # bang-bang damping: a = clip(K·s - 0 ...): c = c_max while s > 0 (K > 0) or s < 0 (K < 0), else 0;
         # s = vy (moving one way) or dy (displaced one way); and proportional versions (|K| small, bias 0).
@@ -98,10 +122,11 @@ def run_search(
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--env", nargs="+", default=list(CONSTANTS))
+    ap.add_argument("--env", nargs="+", default=[k for k in CONSTANTS if k.endswith("-v0")])
     ap.add_argument("--episodes", type=positive_int, default=2)
     ap.add_argument("--seed", type=nonnegative_int, default=1000)
     ap.add_argument("--out", default="agents/results/search.json")
+    ap.add_argument("--max-steps", type=positive_int, default=None, help="episode length (default: the registered)")
     add_executor_arguments(ap)
     args = ap.parse_args(argv)
     try:
@@ -110,11 +135,12 @@ def main(argv=None) -> int:
         if out.is_dir():
             raise AgentError(f"--out {args.out!r} is a folder, not a file")
         with scheduler_executor(args.scheduler, args.workers) as executor:
-            search = run_search(args.env, args.episodes, args.seed, executor, args.workers)
+            kw = {"max_episode_steps": args.max_steps} if args.max_steps else None
+            search = run_search(args.env, args.episodes, args.seed, executor, args.workers, env_kwargs=kw)
     except (AgentError, ValueError, ImportError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    result = {"episodes": args.episodes, "seed": args.seed, "search": search}
+    result = {"episodes": args.episodes, "seed": args.seed, "max_steps": args.max_steps, "search": search}
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {args.out}")
