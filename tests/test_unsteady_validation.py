@@ -112,6 +112,15 @@ def test_flutter_determinant_is_independent_and_agrees_with_pk():
         assert abs(pk.speed / speed - 1) < 1e-8 and abs(pk.frequency / frequency - 1) < 1e-8
 
 
+def test_pk_finds_a_flutter_speed_that_is_a_grid_point():
+    """A speed grid through Theodorsen's own U_F (LPW: the grid point's decay rate is zero to
+    round-off, and re-solved it may come out +0): the flutter point is that grid point."""
+    reference = flutter_speed(LPW)
+    grid = flutter_speed(LPW, speeds=reference.speed * np.linspace(0.8, 1.2, 81))
+    assert grid.speed == pytest.approx(reference.speed, rel=1e-9)
+    assert grid.frequency == pytest.approx(reference.frequency, rel=1e-9)
+
+
 def test_pk_circulation_hook():
     p, speeds = TEXTBOOK, np.linspace(1.6, 2.6, 21)
     base = flutter_speed(p, speeds=speeds)
@@ -365,24 +374,30 @@ def test_theodorsen_function_converges_as_thickness_vanishes():
 
 
 @pytest.fixture(scope="module")
-def own_circulation():
-    C, _ = panel_circulation([0.1, 0.2, 0.3, 0.5, 0.8, 1.2], workers=2)
-    return C
+def own_loads():
+    """The panel model's whole measured loads at the flutter resolution (its plunge and
+    quarter-chord pitch runs)."""
+    _, runs = panel_circulation([0.1, 0.2, 0.3, 0.5, 0.8, 1.2], workers=1)
+    return MeasuredAerodynamics.from_runs(runs)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("params", [TEXTBOOK, SET_A, SET_C], ids=["textbook", "A", "C"])
-def test_panel_flutter_speed(params, own_circulation):
+def test_panel_flutter_speed(params, own_loads):
     """Time-simulation growth rates (NACA 0002, n = 80, Δt = 0.05): within 3 % of Theodorsen's
-    flutter determinant (measured −0.3 %), and within 0.1 % of the p-k method with the panel
-    model's own C(k) (measured 0.02 %)."""
+    flutter determinant (measured −0.32, −0.31, −0.13 % for textbook, A, C), and within 0.1 %
+    of the p-k method on the panel model's own measured loads (measured 0.008, 0.005, 0.015 %).
+
+    The panel model's own C(k) alone, in Theodorsen's load structure, is not enough: it is off
+    the time simulation by up to 0.5 % (LPW; 0.30 % for A): thickness changes the apparent mass
+    and the moment as well (docs/unsteady_validation.md). So that is not asserted here."""
     independent, frequency = flutter_determinant(params)
     result = typical_section_flutter(
-        params.a, params.x_alpha, params.r_alpha2, params.sigma, params.mu, aero="unsteady", workers=2
+        params.a, params.x_alpha, params.r_alpha2, params.sigma, params.mu, aero="unsteady", workers=1
     )
     assert abs(result.speed / independent - 1) < 0.03
     assert abs(result.frequency / frequency - 1) < 0.03
-    pk = pk_with_circulation(params, own_circulation)
+    pk = pk_with_circulation(params, own_loads)
     assert abs(result.speed / pk.speed - 1) < 1e-3
     assert abs(result.frequency / pk.frequency - 1) < 2e-3
 
@@ -392,11 +407,12 @@ def test_panel_lco_within_ten_percent_of_jones_and_its_cause():
     """LPW with β_α = 3 at U/U_F = 1.05, 1.1, 1.2 (each model's own U_F): the panel model's
     pitch amplitude within 10 % of Jones's (measured −6.8, −7.3, −8.2 %); the difference is
     the amplitude: with β_α = 48 (a quarter of the amplitude), A √β is within 1 % of Jones's."""
-    uf = panel_flutter_speed(LPW, dt=0.1, workers=2).speed
+    uf = panel_flutter_speed(LPW, dt=0.1, workers=1).speed
     cubic = SectionParameters.lee_price_wong(beta_alpha=3.0)
-    for ratio in (1.05, 1.1, 1.2):
-        panel = panel_section_lco(cubic, ratio, flutter_speed_value=uf)
-        jones = section_lco(cubic, ratio)
+    section = (cubic.a, cubic.x_alpha, cubic.r_alpha2, cubic.sigma, cubic.mu, cubic.beta_alpha)
+    for ratio in (1.05, 1.1, 1.15, 1.2):
+        panel = typical_section_lco(*section, ratio, aero="unsteady", flutter_speed_value=uf)
+        jones = typical_section_lco(*section, ratio, aero="jones")
         assert panel.status == "lco" and jones.status == "lco"
         assert abs(panel.pitch_amplitude / jones.pitch_amplitude - 1) < 0.10, ratio
     stiff = dataclasses.replace(cubic, beta_alpha=48.0)

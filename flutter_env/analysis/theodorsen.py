@@ -343,7 +343,10 @@ def _pk_flutter(params, speeds, circulation):
                 raise RuntimeError(f"p-k: mode {j} lost inside the flutter bracket at U/(b omega_alpha)={v:.6g}")
             return root.real
 
-        v = brentq(decay, speeds[i - 1], speeds[i], xtol=SPEED_XTOL * speeds[i], rtol=4 * np.finfo(float).eps)
+        if decay(speeds[i - 1]) >= 0:  # the grid point is the root, to round-off: no sign change to bracket
+            v = float(speeds[i - 1])
+        else:
+            v = brentq(decay, speeds[i - 1], speeds[i], xtol=SPEED_XTOL * speeds[i], rtol=4 * np.finfo(float).eps)
         if v < speed:
             speed, frequency, mode = v, solver.root(v, start).imag, j
     decay_rate = roots.real.copy()
