@@ -185,7 +185,6 @@ def test_critical_speed_with_a_dashpot_is_where_the_rod_mode_outgrows_it():
     assert abs(at.growth_rate[0] - c / (2 * cfg.mass)) < 1e-2 * c / (2 * cfg.mass)
 
 
-@pytest.mark.slow
 def test_quasi_steady_linear_modes_keep_their_default_step():
     """The quasi-steady path is untouched by the dispatch: its default step is still 1e-5."""
     cfg = FlutterConfig()
