@@ -8,7 +8,8 @@ A policy specification is a string:
     feedback:<g1,g2,...>  a linear law a = clip(g · obs + b) (see FeedbackPolicy; on v1 the
                           section's block, agents.section_policies.SectionFeedbackPolicy)
     lqr[:q_h,q_alpha,r]   v1 only: LQR on Jones's model of the section (agents.section_policies)
-    ppo:<path>            a stable-baselines3 PPO run folder or model .zip
+    ppo:<path>            a stable-baselines3 PPO run folder or model .zip (sac:<path>, td3:<path>
+                          for those algorithms' models, e.g. rl-zoo3 runs)
 
 Loading a ``ppo:`` model unpickles code: only load files you trust.
 """
@@ -303,8 +304,12 @@ def _spaces_differ(saved, env_space) -> str | None:
     return None
 
 
+#: Policy kinds of trained stable-baselines3 models, and their classes.
+ALGORITHMS = {"ppo": "PPO", "sac": "SAC", "td3": "TD3"}
+
+
 class PPOPolicy:
-    """A trained PPO policy with its observation normalisation (deterministic).
+    """A trained PPO policy (or SAC, TD3: ``algo``) with its observation normalisation (deterministic).
 
     The model must have been trained on ``env``: its saved observation and
     action spaces (shapes, bounds, dtypes) must equal the env's, and the env id
@@ -315,9 +320,9 @@ class PPOPolicy:
     files you trust.
     """
 
-    def __init__(self, path: str, env: gym.Env):
+    def __init__(self, path: str, env: gym.Env, algo: str = "ppo"):
         try:
-            from stable_baselines3 import PPO
+            import stable_baselines3
             from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
         except ImportError as exc:  # pragma: no cover
             raise AgentError("ppo policies need the training extra: pip install 'flutter-env[train]'") from exc
@@ -325,10 +330,13 @@ class PPOPolicy:
         self.model_path, self.stats_path = model_path, stats_path
         env_id = env.spec.id if env.spec is not None else None
         config_id = _trained_env_id(model_path)
+        Algorithm = getattr(stable_baselines3, ALGORITHMS[algo])
         try:
-            self.model = PPO.load(str(model_path), device="cpu")
+            self.model = Algorithm.load(str(model_path), device="cpu")
         except Exception as exc:  # corrupt zip, wrong format
-            raise AgentError(f"could not load the PPO model {str(model_path)!r}: {type(exc).__name__}: {exc}") from exc
+            raise AgentError(
+                f"could not load the {ALGORITHMS[algo]} model {str(model_path)!r}: {type(exc).__name__}: {exc}"
+            ) from exc
         file_id = getattr(self.model, ENV_ID_ATTRIBUTE, None)
         for trained_id, where in ((file_id, "the model file"), (config_id, "its run folder")):
             if env_id is not None and trained_id is not None and trained_id != env_id:
@@ -437,11 +445,11 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
             raise AgentError(f"cannot split {n_act} actions over {n_points} moving points")
         per_point = n_act // n_points
         return lambda obs: fb(obs, n_points, per_point)
-    if kind == "ppo":
+    if kind in ALGORITHMS:
         if not arg:
-            raise AgentError("ppo policy needs a path: ppo:<run folder or model.zip>")
-        return PPOPolicy(arg, env)
+            raise AgentError(f"{kind} policy needs a path: {kind}:<run folder or model.zip>")
+        return PPOPolicy(arg, env, algo=kind)
     raise AgentError(
         f"unknown policy {spec!r}; use uncontrolled, random, constant:<v>, feedback:<g1,g2,...>, lqr[:q_h,q_alpha,r]"
-        " (v1) or ppo:<path>"
+        " (v1), ppo:<path>, sac:<path> or td3:<path>"
     )

@@ -381,7 +381,7 @@ def test_missing_or_corrupt_checkpoint(tiny_run, tmp_path):
 
 
 def test_training_bad_input(tmp_path):
-    with pytest.raises(AgentError, match="did you mean 'AirfoilFlutter-v0'"):
+    with pytest.raises(AgentError, match=r"did you mean [^?]*'AirfoilFlutter-v0'"):
         tr.train("AirfoilFlutter-v9", out=str(tmp_path / "x"))
     with pytest.raises(AgentError, match="does not exist"):
         tr.train(DAMPING, config_path=tmp_path / "none.yml", out=str(tmp_path / "x"))
@@ -541,7 +541,7 @@ PRETRAINED = ROOT / "agents" / "pretrained"
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("env_id", [DAMPING, FORCING])
+@pytest.mark.parametrize("env_id", [DAMPING, FORCING, "AirfoilFlutter-v1", "AirfoilFlutterForcing-v1"])
 def test_pretrained_agent_reproduces_its_evaluation(env_id):
     folder = PRETRAINED / env_id
     recorded = json.loads((folder / "evaluation.json").read_text())

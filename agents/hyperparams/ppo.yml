@@ -73,12 +73,17 @@ AirfoilFlutter-v1:
   learning_rate: 0.0003
   ent_coef: 0.0
   clip_range: 0.2
+# Forcing v1: exploration starts at the best constant's side (a = +0.8; the constant
+# a = +1 gains +0.157 and the static authority is +0.175, agents/results/v1/): from
+# a = 0 a 65k-step run got only half of the constant's gain (+0.087).
 AirfoilFlutterForcing-v1:
   n_timesteps: 65536
   policy: MlpPolicy
   n_envs: 16
   normalize: {norm_obs: true, norm_reward: true}
   policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  callback:
+    - agents.callbacks.InitialAction: {value: 0.8}
   n_steps: 256
   batch_size: 512
   n_epochs: 10
