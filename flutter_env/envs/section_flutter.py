@@ -17,6 +17,7 @@ them.
 from __future__ import annotations
 
 import math
+import warnings
 from collections import deque
 from dataclasses import dataclass
 
@@ -482,7 +483,10 @@ class _Batch:
             res = model._advance_dense(1, c_total[e], force[e], _records(model))
             reason[e] = _STATUS_REASON.get(code, "solver_error")
             message[e] = res.message or f"the compiled step stopped with status {code} at t = {model.state.t:.6g}"
-        with np.errstate(invalid="ignore"):
+        with np.errstate(invalid="ignore"), warnings.catch_warnings():
+            # an env stopped before its first substep has an all-NaN row: np.where takes
+            # its fallback there, and nanmean's "Mean of empty slice" is not news
+            warnings.simplefilter("ignore", RuntimeWarning)
             mean_lift = np.where(n_done > 0, np.nanmean(np.where(np.isnan(lift), np.nan, lift), axis=1), run.lift)
             x = (alpha - alpha_eq) / pitch_scale
             pitch_ms = np.where(n_done > 0, np.nanmean(x**2, axis=1), 0.0)
