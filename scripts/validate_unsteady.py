@@ -1,0 +1,1522 @@
+"""Validation of the unsteady panel method against classical unsteady theory.
+
+    python scripts/validate_unsteady.py [--quick] [--json FILE] [--figures DIR]
+                                        [--workers N | --scheduler ADDRESS]
+
+Computes, on thin symmetric NACA 00tt sections of chord 2 (b = 1, U∞ = ρ = 1):
+
+* ``wagner``: the lift after an impulsive start at 1°, L(s)/L∞ at s = 0.5, 1,
+  2, 5, 10, 20, against the exact Wagner function (and R. T. Jones's
+  approximation); its thickness series, extrapolated to zero thickness, and
+  its convergence in Δs and in the number of panels n;
+* ``theodorsen``: harmonic plunge and pitch about the quarter chord at k =
+  0.05, 0.1, 0.2, 0.5, 1: the lift's amplitude and phase and C(k) with the
+  non-circulatory lift removed, normalised by the section's own lift slope and
+  by 2π; the thickness series; convergence in Δs, n, wake length and run length;
+* ``flutter``: typical-section flutter speeds U_F/(b ω_α) of five parameter
+  sets: Theodorsen's p-k (flutter_env.analysis.theodorsen), an independent
+  solution of Theodorsen's flutter determinant, the panel model coupled to
+  the springs (zero of time-simulation growth rates), and the p-k method with
+  the panel model's own measured C(k); for the textbook set the convergence of
+  U_F in Δt, n, thickness and wake length;
+* ``lco``: the Lee-Price-Wong section with the cubic pitch spring β_α = 3 at
+  U/U_F = 1.05-1.2 (each model's own U_F), the panel model against the Jones
+  model, and the measured causes of the difference (aerodynamic nonlinearity
+  by the amplitude scaling with β, thickness, the wake (truncated, no far wake), time step, panels).
+
+``--quick`` (under 3 minutes on 2 cores) runs a reduced set: Wagner at 2 and 4 %,
+C(k) at four k, the textbook flutter speed and one LCO of the textbook section.
+The figures of docs/unsteady_validation/ and its JSON were made by
+
+    python scripts/validate_unsteady.py --figures docs/unsteady_validation \\
+        --json docs/unsteady_validation/validation.json
+
+Every independent run goes through flutter_env.analysis.parallel.map_points
+(local processes, ``--workers``, default 2; or a Dask cluster, ``--scheduler``);
+each worker uses one BLAS thread.
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # one BLAS thread per worker: the runs are parallel already
+
+import argparse  # noqa: E402
+import dataclasses  # noqa: E402
+import json  # noqa: E402
+import math  # noqa: E402
+import platform  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from types import SimpleNamespace  # noqa: E402
+
+import numpy as np  # noqa: E402
+import scipy  # noqa: E402
+
+from flutter_env.analysis import flutter_speed, section_lco, theodorsen_function, theodorsen_loads  # noqa: E402
+from flutter_env.analysis.parallel import map_points, scheduler_executor  # noqa: E402
+from flutter_env.analysis.section_unsteady import (  # noqa: E402
+    panel_flutter_speed,
+    panel_section_lco,
+    pk_with_circulation,
+    section_growth_rate,
+)
+from flutter_env.analysis.unsteady_validation import (  # noqa: E402
+    FLUTTER_SETS,
+    THEODORSEN_K,
+    WAGNER_S,
+    MeasuredAerodynamics,
+    MeasuredCirculation,
+    convergence_order,
+    describing_function_lco,
+    flutter_determinant,
+    harmonic_run,
+    jones_wagner_function,
+    thin_section,
+    wagner_function,
+    wagner_lift,
+)
+from flutter_env.fsi import SectionParameters  # noqa: E402
+
+SETS = FLUTTER_SETS
+WAGNER_N, WAGNER_DS, MAIN_THICKNESS = 120, 0.05, 2
+CK_N, CK_DS, CK_CYCLES = 120, 0.05, 4
+FLUTTER = {"thickness": 2, "n_panels": 80, "dt": 0.05}
+LCO_DT = 0.1
+OWN_C_K = (0.05, 0.1, 0.2, 0.3, 0.5, 0.8, 1.2)
+#: U/U_F of the panel model's LCO sweep (up, then back down).
+SWEEP_UP = (1.02, 1.05, 1.1, 1.15, 1.2, 1.3)
+T0 = time.time()
+
+
+def log(message: str) -> None:
+    print(f"[{time.time() - T0:7.1f} s] {message}", flush=True)
+
+
+# ---------------------------------------------------------------------------
+# Work items (module level: pickled by reference for the workers)
+# ---------------------------------------------------------------------------
+
+
+def task(item):
+    kind, kw = item
+    kw = dict(kw)
+    if kind == "wagner":
+        af = thin_section(kw["thickness"], kw["n"])
+        return wagner_lift(af, kw["s"], ds=kw["ds"], **kw.get("config", {}))
+    if kind == "harmonic":
+        af = thin_section(kw.pop("thickness_pct"), kw.pop("n"))
+        k, motion = kw.pop("k"), kw.pop("motion")
+        return harmonic_run(af, k, motion, **kw)
+    if kind == "flutter":
+        return panel_flutter_speed(kw.pop("params"), workers=1, **kw)
+    if kind == "growth":
+        return section_growth_rate(kw.pop("params"), kw.pop("speed"), **kw)
+    if kind == "lco":
+        return panel_section_lco(kw.pop("params"), kw.pop("U_ratio"), **kw)
+    if kind == "sweep":
+        return lco_sweep_panel(kw.pop("params"), kw.pop("U_ratios"), **kw)
+    raise ValueError(kind)
+
+
+def lco_sweep_panel(params, U_ratios, *, initial_state=None, **options):
+    """Panel-model limit cycles along ``U_ratios``, each started from the previous one's final
+    structural state (the flow restarted steady about it); the first from ``initial_state``
+    (default: panel_section_lco's, the Jones model's cycle)."""
+    out, state = [], initial_state
+    for u in U_ratios:
+        r = panel_section_lco(params, u, initial_state=state, **options)
+        out.append(r)
+        state = r.final_state
+    return out
+
+
+#: Set by main: the local worker count (used when no executor is given), the thicknesses
+#: of the C(k) series and whether the C(k) and flutter convergence studies run.
+RUN = {"workers": 2, "ck_thicknesses": (1, 2, 4, 8), "convergence": True}
+
+
+def run_all(items, executor, desc):
+    return map_points(task, items, executor, workers=RUN["workers"], desc=desc)
+
+
+# ---------------------------------------------------------------------------
+# Wagner
+# ---------------------------------------------------------------------------
+
+
+def wagner_part(quick, executor):
+    s = np.array(WAGNER_S)
+    exact = wagner_function(s)
+    thick = (2, 4) if quick else (1, 2, 4, 8, 12)
+    ds_series = () if quick else (0.1, 0.05, 0.025, 0.0125)
+    ds_thick = () if quick else (1, 2, 4)
+    n_series = () if quick else (60, 80, 120, 160, 240)
+    items = [("wagner", {"thickness": t, "n": WAGNER_N, "ds": WAGNER_DS, "s": s}) for t in thick]
+    items += [("wagner", {"thickness": t, "n": WAGNER_N, "ds": d, "s": s}) for t in ds_thick for d in ds_series]
+    items += [("wagner", {"thickness": MAIN_THICKNESS, "n": n, "ds": WAGNER_DS, "s": s}) for n in n_series]
+    # the whole curve for the figure
+    s_curve = np.round(np.arange(0.05, 20.0001, 0.05), 10)
+    items += [("wagner", {"thickness": t, "n": WAGNER_N, "ds": WAGNER_DS, "s": s_curve}) for t in thick]
+    out = run_all(items, executor, "Wagner")
+    by_t = dict(zip(thick, out[: len(thick)], strict=True))
+    i = len(thick)
+    by_ds = {}
+    for t in ds_thick:
+        for d in ds_series:
+            by_ds[t, d] = out[i]
+            i += 1
+    by_n = {}
+    for n in n_series:
+        by_n[n] = out[i]
+        i += 1
+    curves = dict(zip(thick, out[i:], strict=True))
+    main = by_t[MAIN_THICKNESS]
+    rows = [
+        {
+            "s": float(sv),
+            "lift_ratio": float(v),
+            "exact": float(e),
+            "jones": float(jones_wagner_function(sv)),
+            "error": float(v / e - 1),
+            "thickness": MAIN_THICKNESS / 100,
+            "n_panels": WAGNER_N,
+            "ds": WAGNER_DS,
+        }
+        for sv, v, e in zip(s, main, exact, strict=True)
+    ]
+    for r in rows:
+        log(
+            f"Wagner NACA 00{MAIN_THICKNESS:02d}: s = {r['s']:5.1f}  L/L_inf = {r['lift_ratio']:.5f}  "
+            f"exact {r['exact']:.5f}  ({100 * r['error']:+.2f} %)  Jones {r['jones']:.5f}"
+        )
+    # thickness series: linear fit of the error in t/c, intercept = zero thickness
+    tc = np.array(thick) / 100
+    errors = np.array([by_t[t] / exact - 1 for t in thick])  # (n_t, n_s)
+    fit = np.polyfit(tc, errors, 1) if len(thick) >= 2 else None
+    thickness = {
+        "thickness": tc.tolist(),
+        "lift_ratio": {str(t): by_t[t].tolist() for t in thick},
+        "error_slope_per_unit_tc": fit[0].tolist(),
+        "error_at_zero_thickness": fit[1].tolist(),
+    }
+    log(
+        "Wagner error extrapolated to zero thickness: "
+        + ", ".join(f"s={sv:g}: {100 * e:+.2f} %" for sv, e in zip(s, fit[1], strict=True))
+    )
+    conv = {}
+    if ds_series:
+        conv["ds"] = {"ds": list(ds_series)}
+        for t in ds_thick:
+            vals = np.array([by_ds[t, d] for d in ds_series])  # (n_ds, n_s)
+            orders, limits = [], []
+            for j in range(len(s)):
+                p, lim = convergence_order(ds_series[-3:], vals[-3:, j])
+                orders.append(p)
+                limits.append(lim)
+            conv["ds"][str(t)] = {
+                "lift_ratio": vals.tolist(),
+                "order": orders,
+                "richardson_limit": limits,
+                "limit_error": (np.array(limits) / exact - 1).tolist(),
+            }
+            log(
+                f"Wagner {t} %: order in ds "
+                + ", ".join(f"{p:.2f}" for p in orders)
+                + "; Richardson-limit error "
+                + ", ".join(f"{100 * e:+.2f}%" for e in conv["ds"][str(t)]["limit_error"])
+            )
+        # zero thickness of the ds -> 0 limits
+        lim = np.array([conv["ds"][str(t)]["limit_error"] for t in ds_thick])
+        f2 = np.polyfit(np.array(ds_thick) / 100, lim, 1)
+        conv["ds"]["limit_error_at_zero_thickness"] = f2[1].tolist()
+        log("Wagner error, ds -> 0 then t -> 0: " + ", ".join(f"{100 * e:+.2f}%" for e in f2[1]))
+    if n_series:
+        vals = np.array([by_n[n] for n in n_series])
+        ref = vals[-1]
+        conv["n"] = {"n": list(n_series), "lift_ratio": vals.tolist()}
+        p, _ = convergence_order([1 / 60, 1 / 120, 1 / 240], [by_n[60][1], by_n[120][1], by_n[240][1]])
+        conv["n"]["order_s1"] = p
+        conv["n"]["max_change_from_n120_to_n240"] = float(np.max(np.abs(by_n[120] - ref) / ref))
+        log(
+            f"Wagner: order in n at s = 1: {p:.2f}; n = 120 vs 240 differ by "
+            f"{conv['n']['max_change_from_n120_to_n240']:.1e}"
+        )
+    return rows, {
+        "thickness_series": thickness,
+        "convergence": conv,
+        "curves": {"s": s_curve.tolist(), **{str(t): c.tolist() for t, c in curves.items()}},
+    }
+
+
+# ---------------------------------------------------------------------------
+# Theodorsen
+# ---------------------------------------------------------------------------
+
+
+def _ck_row(r: object, thickness_pct) -> dict:
+    Ct = complex(theodorsen_function(r.k))
+    C, C2 = r.circulation, r.circulation_2pi
+    return {
+        "k": r.k,
+        "motion": r.motion,
+        "thickness": thickness_pct / 100,
+        "C_real": C.real,
+        "C_imag": C.imag,
+        "C_2pi_real": C2.real,
+        "C_2pi_imag": C2.imag,
+        "magnitude_error": abs(C) / abs(Ct) - 1,
+        "phase_error_deg": math.degrees(np.angle(C / Ct)),
+        "magnitude_error_2pi": abs(C2) / abs(Ct) - 1,
+        "phase_error_2pi_deg": math.degrees(np.angle(C2 / Ct)),
+        "lift_amplitude": abs(r.lift),
+        "lift_phase_deg": r.lift_phase_deg,
+        "lift_slope_over_2pi": r.lift_slope / (2 * math.pi),
+        "a": r.a,
+        "amplitude": r.amplitude,
+        "lift_real": r.lift.real,
+        "lift_imag": r.lift.imag,
+        "moment_real": r.moment.real,
+        "moment_imag": r.moment.imag,
+        "n_panels": r.n_panels,
+        "ds": r.ds,
+        "cycles": r.cycles,
+        "wake_length": r.wake_length,
+    }
+
+
+def theodorsen_part(quick, executor):
+    ks = (0.1, 0.2, 0.5, 1.0) if quick else THEODORSEN_K
+    thick = (MAIN_THICKNESS,) if quick else RUN["ck_thicknesses"]
+    n_main = FLUTTER["n_panels"] if quick else CK_N
+    cycles = 3 if quick else CK_CYCLES
+
+    def item(t, k, m, n=n_main, **kw):
+        base = {"thickness_pct": t, "n": n, "k": k, "motion": m, "ds": CK_DS, "cycles": cycles, "thickness": t / 100}
+        return ("harmonic", {**base, **kw})
+
+    items = [item(t, k, m) for t in thick for k in ks for m in ("plunge", "pitch")]
+    tags = [("main", t, k, m) for t in thick for k in ks for m in ("plunge", "pitch")]
+    convergence = not quick and RUN["convergence"]
+    if convergence:
+        for k in (0.5, 1.0):
+            for d in (0.1, 0.05, 0.025, 0.0125):
+                items.append(item(MAIN_THICKNESS, k, "pitch", ds=d))
+                tags.append(("ds", k, d))
+            for n in (60, 120, 240):
+                items.append(item(MAIN_THICKNESS, k, "pitch", n=n))
+                tags.append(("n", k, n))
+        # wake length: k = 0.2, eight cycles (251 semichords), the wake truncated at L
+        for L in (5, 10, 20, 40, 80, 160, None):
+            items.append(item(MAIN_THICKNESS, 0.2, "pitch", cycles=8, wake_length=L))
+            tags.append(("wake", 0.2, L))
+        items.append(item(MAIN_THICKNESS, 0.2, "pitch", cycles=8, wake_length=10, far_wake="exponential"))
+        tags.append(("wake", 0.2, "far"))
+        for c in (3, 6):
+            items.append(item(MAIN_THICKNESS, 0.05, "pitch", cycles=c))
+            tags.append(("cycles", 0.05, c))
+    out = run_all(items, executor, "C(k)")
+    res = dict(zip(tags, out, strict=True))
+    rows = [_ck_row(res["main", t, k, m], t) for t in thick for k in ks for m in ("plunge", "pitch")]
+    for r in rows:
+        if r["thickness"] == MAIN_THICKNESS / 100:
+            log(
+                f"C(k) NACA 00{MAIN_THICKNESS:02d} {r['motion']:6s} k = {r['k']:4.2f}: "
+                f"|C| {100 * r['magnitude_error']:+.2f} %,"
+                f" phase {r['phase_error_deg']:+.2f} deg (2pi-normalised {100 * r['magnitude_error_2pi']:+.2f} %);"
+                f" lift {r['lift_amplitude']:.5f} at {r['lift_phase_deg']:+.2f} deg"
+            )
+    extra = {}
+    if len(thick) >= 2:
+        fits = []
+        tc = np.array(thick) / 100
+        for k in ks:
+            for m in ("plunge", "pitch"):
+                mag = [
+                    next(
+                        r["magnitude_error"]
+                        for r in rows
+                        if r["k"] == k and r["motion"] == m and r["thickness"] == t / 100
+                    )
+                    for t in thick
+                ]
+                ph = [
+                    next(
+                        r["phase_error_deg"]
+                        for r in rows
+                        if r["k"] == k and r["motion"] == m and r["thickness"] == t / 100
+                    )
+                    for t in thick
+                ]
+                fm, fp = np.polyfit(tc, mag, 1), np.polyfit(tc, ph, 1)
+                fits.append(
+                    {
+                        "k": k,
+                        "motion": m,
+                        "magnitude_error_at_zero_thickness": fm[1],
+                        "magnitude_slope_per_unit_tc": fm[0],
+                        "phase_error_deg_at_zero_thickness": fp[1],
+                        "phase_slope_deg_per_unit_tc": fp[0],
+                    }
+                )
+                log(f"C(k) {m:6s} k = {k:4.2f}, zero thickness: |C| {100 * fm[1]:+.2f} %, phase {fp[1]:+.2f} deg")
+        extra["zero_thickness"] = fits
+    if convergence:
+        conv = {}
+        Ct = {k: complex(theodorsen_function(k)) for k in (0.05, 0.2, 0.5, 1.0)}
+        for k in (0.5, 1.0):
+            d_list = (0.1, 0.05, 0.025, 0.0125)
+            mags = [abs(res["ds", k, d].circulation) / abs(Ct[k]) - 1 for d in d_list]
+            phs = [math.degrees(np.angle(res["ds", k, d].circulation / Ct[k])) for d in d_list]
+            p, lim = convergence_order(d_list[-3:], mags[-3:])
+            pp, limp = convergence_order(d_list[-3:], phs[-3:])
+            n_list = (60, 120, 240)
+            magn = [abs(res["n", k, n].circulation) / abs(Ct[k]) - 1 for n in n_list]
+            pn, limn = convergence_order([1 / n for n in n_list], magn)  # h ~ 1/n
+            conv[str(k)] = {
+                "ds": list(d_list),
+                "magnitude_error": mags,
+                "phase_error_deg": phs,
+                "order_ds": p,
+                "limit_magnitude_error": lim,
+                "order_ds_phase": pp,
+                "limit_phase_error_deg": limp,
+                "n": list(n_list),
+                "magnitude_error_n": magn,
+                "order_n": pn,
+                "limit_n": limn,
+            }
+            log(
+                f"C({k}) pitch: order in ds {p:.2f} (limit {100 * lim:+.2f} %), phase order {pp:.2f} "
+                f"(limit {limp:+.2f} deg); order in n {pn:.2f} (limit {100 * limn:+.2f} %)"
+            )
+        full = res["wake", 0.2, None].circulation
+        wl = []
+        for L in (5, 10, 20, 40, 80, 160):
+            r = res["wake", 0.2, L]
+            wl.append({"wake_length": r.wake_length, "deviation": abs(r.circulation / full - 1)})
+        far = res["wake", 0.2, "far"]
+        p_w = np.polyfit(np.log([w["wake_length"] for w in wl]), np.log([w["deviation"] for w in wl]), 1)[0]
+        conv["wake_length"] = {
+            "k": 0.2,
+            "truncated": wl,
+            "order": p_w,
+            "full_wake_length": res["wake", 0.2, None].wake_length,
+            "far_wake_exponential_deviation": abs(far.circulation / full - 1),
+        }
+        log(
+            f"C(0.2): truncated wake, deviation ~ L^{p_w:.2f}; far wake (10 slots + exponential) vs full: "
+            f"{conv['wake_length']['far_wake_exponential_deviation']:.1e}"
+        )
+        c3, c4, c6 = (
+            res["cycles", 0.05, 3].circulation,
+            res["main", MAIN_THICKNESS, 0.05, "pitch"].circulation,
+            res["cycles", 0.05, 6].circulation,
+        )
+        conv["cycles"] = {
+            "k": 0.05,
+            "cycles": [3, CK_CYCLES, 6],
+            "C": [[c.real, c.imag] for c in (c3, c4, c6)],
+            "change_4_to_6": abs(c4 / c6 - 1),
+        }
+        log(f"C(0.05): 3, 4, 6 cycles: {c3:.5f}, {c4:.5f}, {c6:.5f}")
+        extra["convergence"] = conv
+    return rows, extra
+
+
+# ---------------------------------------------------------------------------
+# Flutter
+# ---------------------------------------------------------------------------
+
+
+def own_circulation(quick, executor, theodorsen_rows):
+    """The panel model's C(k) at the flutter resolution (2π-normalised, plunge and pitch averaged)."""
+    if quick:  # the quick C(k) runs are at the flutter resolution already
+        rows = [r for r in theodorsen_rows if r["n_panels"] == FLUTTER["n_panels"]]
+        ks = sorted({r["k"] for r in rows})
+    else:
+        ks = list(OWN_C_K)
+        items = [
+            (
+                "harmonic",
+                {
+                    "thickness_pct": FLUTTER["thickness"],
+                    "n": FLUTTER["n_panels"],
+                    "k": k,
+                    "motion": m,
+                    "ds": FLUTTER["dt"],
+                    "cycles": CK_CYCLES,
+                },
+            )
+            for k in ks
+            for m in ("plunge", "pitch")
+        ]
+        rows = [_ck_row(r, FLUTTER["thickness"]) for r in run_all(items, executor, "own C(k)")]
+    C = [np.mean([complex(r["C_2pi_real"], r["C_2pi_imag"]) for r in rows if r["k"] == k]) for k in ks]
+    loads = _own_loads(rows)
+    return (
+        MeasuredCirculation(ks, C),
+        [
+            {"k": k, "C_2pi_real": c.real, "C_2pi_imag": c.imag, "transfer": _pairs(T)}
+            for k, c, T in zip(ks, C, loads.transfer, strict=True)
+        ],
+        loads,
+    )
+
+
+def _pairs(matrix):
+    """A complex matrix as nested [re, im] pairs (JSON)."""
+    return [[[z.real, z.imag] for z in row] for row in np.asarray(matrix, dtype=complex)]
+
+
+def _own_loads(rows):
+    """The panel model's whole measured load model (MeasuredAerodynamics) from the C(k) rows
+    of its quarter-chord plunge and pitch runs."""
+    runs = [
+        SimpleNamespace(
+            k=r["k"],
+            motion=r["motion"],
+            a=r["a"],
+            amplitude=r["amplitude"],
+            lift=complex(r["lift_real"], r["lift_imag"]),
+            moment=complex(r["moment_real"], r["moment_imag"]),
+        )
+        for r in rows
+    ]
+    return MeasuredAerodynamics.from_runs(runs)
+
+
+def flutter_part(quick, executor, theodorsen_rows):
+    names = ("textbook",) if quick else tuple(SETS)
+    own, own_rows, own_loads = own_circulation(quick, executor, theodorsen_rows)
+    items = [("flutter", {"params": SETS[name], **FLUTTER}) for name in names]
+    tags = [("main", name) for name in names]
+    convergence = not quick and RUN["convergence"]
+    if not quick:  # the LCO's flutter speed: LPW at the LCO time step
+        items.append(("flutter", {"params": SETS["LPW"], **FLUTTER, "dt": LCO_DT, "bracket": 0.01}))
+        tags.append(("LPW_dt", LCO_DT))
+    if convergence:
+        for dt in (0.1, 0.025):
+            items.append(("flutter", {"params": SETS["textbook"], **FLUTTER, "dt": dt, "bracket": 0.01}))
+            tags.append(("dt", dt))
+        for n in (40, 160):
+            items.append(("flutter", {"params": SETS["textbook"], **FLUTTER, "n_panels": n, "bracket": 0.01}))
+            tags.append(("n", n))
+        for t in (1, 4, 8):
+            items.append(("flutter", {"params": SETS["textbook"], **FLUTTER, "thickness": t, "bracket": 0.01}))
+            tags.append(("thickness", t))
+        for L in (12.5, 25, 50, 100):
+            items.append(("flutter", {"params": SETS["textbook"], **FLUTTER, "wake_length": L, "bracket": 0.01}))
+            tags.append(("wake", L))
+        # the growth-rate curve of the textbook section
+        uf_t = flutter_speed(SETS["textbook"]).speed
+        for f in (0.85, 0.9, 0.95, 1.05, 1.1, 1.15):
+            items.append(("growth", {"params": SETS["textbook"], "speed": f * uf_t, **FLUTTER}))
+            tags.append(("curve", f))
+    out = dict(zip(tags, run_all(items, executor, "flutter"), strict=True))
+    rows = []
+    for name in names:
+        p = SETS[name]
+        th = flutter_speed(p)
+        ind = flutter_determinant(p)
+        jo = flutter_speed(p, "jones")
+        un = out["main", name]
+        pk = pk_with_circulation(p, own, around=th.speed)
+        pk_loads = pk_with_circulation(p, own_loads, around=th.speed)
+        row = {
+            "name": name,
+            "params": dataclasses.asdict(p),
+            "theodorsen": {"speed": th.speed, "frequency": th.frequency},
+            "independent": {"speed": ind[0], "frequency": ind[1], "method": "Theodorsen's flutter determinant"},
+            "jones": {"speed": jo.speed, "frequency": jo.frequency},
+            "unsteady": {
+                "speed": un.speed,
+                "frequency": un.frequency,
+                "runs": len(un.samples),
+                "samples": [[g.speed, g.rate, g.frequency] for g in un.samples],
+                "settings": un.settings,
+            },
+            "pk_own_C": {"speed": pk.speed, "frequency": pk.frequency},
+            "pk_own_loads": {"speed": pk_loads.speed, "frequency": pk_loads.frequency},
+        }
+        row["theodorsen_vs_independent"] = th.speed / ind[0] - 1
+        row["unsteady_vs_independent"] = un.speed / ind[0] - 1
+        row["unsteady_vs_pk_own_C"] = un.speed / pk.speed - 1
+        row["unsteady_vs_theodorsen_pk"] = un.speed / th.speed - 1
+        row["unsteady_vs_pk_own_loads"] = un.speed / pk_loads.speed - 1
+        rows.append(row)
+        log(
+            f"flutter {name:8s}: Theodorsen p-k {th.speed:.5f}, determinant {ind[0]:.5f} "
+            f"({row['theodorsen_vs_independent']:+.1e});"
+            f" panel {un.speed:.5f} ({100 * row['unsteady_vs_independent']:+.2f} %), p-k with own C(k) {pk.speed:.5f}"
+            f" (panel {100 * row['unsteady_vs_pk_own_C']:+.3f} %), with its own loads {pk_loads.speed:.5f}"
+            f" (panel {100 * row['unsteady_vs_pk_own_loads']:+.3f} %);"
+            f" frequency {un.frequency:.4f} vs {th.frequency:.4f}"
+        )
+    extra = {"own_C": own_rows}
+    if not quick:
+        extra["LPW_dt_0.1"] = out["LPW_dt", LCO_DT].speed
+    if convergence:
+        base = out["main", "textbook"].speed
+        conv = {}
+        for key, values in (
+            ("dt", (0.1, 0.05, 0.025)),
+            ("n", (40, 80, 160)),
+            ("thickness", (1, 2, 4, 8)),
+            ("wake", (12.5, 25, 50, 100, None)),
+        ):
+            speeds = []
+            for v in values:
+                if (
+                    (key == "dt" and v == 0.05)
+                    or (key == "n" and v == 80)
+                    or (key == "thickness" and v == 2)
+                    or (key == "wake" and v is None)
+                ):
+                    speeds.append(base)
+                else:
+                    speeds.append(out[key, v].speed)
+            conv[key] = {"values": [None if v is None else v for v in values], "speed": speeds}
+        p, lim = convergence_order((0.1, 0.05, 0.025), conv["dt"]["speed"])
+        conv["dt"].update(order=p, limit=lim)
+        pn, limn = convergence_order((1 / 40, 1 / 80, 1 / 160), conv["n"]["speed"])  # h ~ 1/n
+        conv["n"].update(order=pn, limit=limn)
+        ft = np.polyfit(np.array([1, 2, 4, 8]) / 100, conv["thickness"]["speed"], 1)
+        conv["thickness"].update(slope_per_unit_tc=ft[0], zero_thickness=ft[1])
+        conv["wake"]["deviation"] = [abs(s / base - 1) for s in conv["wake"]["speed"][:-1]]
+        log(
+            f"U_F textbook: dt order {p:.2f} (limit {lim:.5f}), n order {pn:.2f} (limit {limn:.5f}),"
+            f" zero thickness {ft[1]:.5f}, truncated wakes {conv['wake']['deviation']}"
+        )
+        conv["LPW_dt_0.1"] = out["LPW_dt", LCO_DT].speed
+        extra["convergence"] = conv
+        curve = [[g.speed, g.rate, g.frequency] for g in (out["curve", f] for f in (0.85, 0.9, 0.95, 1.05, 1.1, 1.15))]
+        extra["textbook_growth_curve"] = curve
+    return rows, extra, (own, own_loads)
+
+
+# ---------------------------------------------------------------------------
+# LCO
+# ---------------------------------------------------------------------------
+
+
+def lco_part(quick, executor, flutter_rows, flutter_extra, own_models):
+    own, own_loads = own_models
+    rows, extra = [], {}
+    if quick:
+        p = SectionParameters.textbook(beta_alpha=3.0)
+        uf = next(r for r in flutter_rows if r["name"] == "textbook")["unsteady"]["speed"]
+        ratios = (1.1,)
+        items = [("lco", {"params": p, "U_ratio": 1.1, "flutter_speed_value": uf, **FLUTTER})]
+        tags = [("main", 1.1)]
+        name = "textbook"
+    else:
+        p = SectionParameters.lee_price_wong(beta_alpha=3.0)
+        uf = flutter_extra["LPW_dt_0.1"]
+        uf05 = next(r for r in flutter_rows if r["name"] == "LPW")["unsteady"]["speed"]
+        ratios = (1.05, 1.1, 1.15, 1.2)
+        base = {"thickness": FLUTTER["thickness"], "n_panels": FLUTTER["n_panels"], "dt": LCO_DT}
+        items = [("lco", {"params": p, "U_ratio": u, "flutter_speed_value": uf, **base}) for u in ratios]
+        tags = [("main", u) for u in ratios]
+        for beta in (12.0, 48.0):
+            items.append(
+                (
+                    "lco",
+                    {
+                        "params": dataclasses.replace(p, beta_alpha=beta),
+                        "U_ratio": 1.1,
+                        "flutter_speed_value": uf,
+                        **base,
+                    },
+                )
+            )
+            tags.append(("beta", beta))
+        # swept up from the Jones model's cycle at the first speed, then down from the last
+        sweep_ratios = SWEEP_UP + SWEEP_UP[-2::-1]
+        items.append(("sweep", {"params": p, "U_ratios": sweep_ratios, "flutter_speed_value": uf, **base}))
+        tags.append(("sweep", "up-down"))
+        items.append(("lco", {"params": p, "U_ratio": 1.1, "flutter_speed_value": uf05, **base, "dt": 0.05}))
+        tags.append(("dt", 0.05))
+        items.append(("lco", {"params": p, "U_ratio": 1.1, "flutter_speed_value": uf, **base, "n_panels": 120}))
+        tags.append(("n", 120))
+        # the wake: 200 slots (20 semichords) without the far wake beyond them, at the same speed
+        items.append(("lco", {"params": p, "U_ratio": 1.1, "flutter_speed_value": uf, **base, "far_wake": "none"}))
+        tags.append(("wake", "truncated"))
+        # thickness: each its own U_F, then the cycle
+        for t in (4, 8):
+            items.append(
+                ("flutter", {"params": SectionParameters.lee_price_wong(), **base, "thickness": t, "bracket": 0.01})
+            )
+            tags.append(("uf_thickness", t))
+        name = "LPW"
+    out = dict(zip(tags, run_all(items, executor, "LCO"), strict=True))
+    if not quick:
+        second = []
+        tags2 = []
+        for t in (4, 8):
+            second.append(
+                (
+                    "lco",
+                    {
+                        "params": p,
+                        "U_ratio": 1.1,
+                        "flutter_speed_value": out["uf_thickness", t].speed,
+                        **base,
+                        "thickness": t,
+                    },
+                )
+            )
+            tags2.append(("thickness", t))
+        out.update(zip(tags2, run_all(second, executor, "LCO causes"), strict=True))
+    for u in ratios:
+        r = out["main", u]
+        jones = section_lco(p, u)
+        hb = jones.stable_harmonic_balance
+        df_j = describing_function_lco(p, u, aero="jones", method="pk")[0]
+        df_t = describing_function_lco(p, u)[0]
+        df_own = describing_function_lco(p, u, circulation=own)[0]
+        df_loads = describing_function_lco(p, u, circulation=own_loads)[0]
+        row = {
+            "section": name,
+            "U_ratio": u,
+            "unsteady": {
+                "pitch_amplitude": r.pitch_amplitude,
+                "plunge_amplitude": r.plunge_amplitude,
+                "frequency": r.frequency,
+                "status": r.status,
+                "cycles": r.cycles,
+                "time": r.time,
+                "flutter_speed": r.flutter_speed,
+                "settings": r.settings,
+            },
+            "jones": {
+                "pitch_amplitude": jones.pitch_amplitude,
+                "plunge_amplitude": jones.plunge_amplitude,
+                "frequency": jones.frequency,
+                "status": jones.status,
+                "harmonic_balance": None if hb is None else hb.pitch_amplitude,
+                "flutter_speed": jones.flutter_speed,
+            },
+            "describing_function": {"jones": df_j, "theodorsen": df_t, "own_C": df_own, "own_loads": df_loads},
+            "pitch_vs_jones": r.pitch_amplitude / jones.pitch_amplitude - 1,
+        }
+        rows.append(row)
+        log(
+            f"LCO {name} U/U_F = {u:.2f}: panel {r.pitch_amplitude:.5f} rad ({r.status}, {r.cycles} cycles), Jones "
+            f"{jones.pitch_amplitude:.5f} ({100 * row['pitch_vs_jones']:+.2f} %); DF: Jones {df_j:.5f}, "
+            f"Theodorsen {df_t:.5f}, own C(k) {df_own:.5f}, own loads {df_loads:.5f}"
+        )
+    if not quick:
+        ref = out["main", 1.1].pitch_amplitude
+        causes = {"reference": {"U_ratio": 1.1, "pitch_amplitude": ref, "beta": 3.0}}
+        scaled = [(3.0, ref)] + [(b, out["beta", b].pitch_amplitude) for b in (12.0, 48.0)]
+        inv = np.array([1 / b for b, _ in scaled])
+        a_sqrt_b = np.array([a * math.sqrt(b) for b, a in scaled])
+        fit = np.polyfit(inv, a_sqrt_b, 1)
+        causes["amplitude"] = {
+            "beta": [b for b, _ in scaled],
+            "pitch_amplitude": [a for _, a in scaled],
+            "A_sqrt_beta": a_sqrt_b.tolist(),
+            "A_sqrt_beta_linear_aero_limit": fit[1],
+            "effect_at_beta3": a_sqrt_b[0] / fit[1] - 1,
+            "jones_A_sqrt_beta": [
+                section_lco(dataclasses.replace(p, beta_alpha=b), 1.1).pitch_amplitude * math.sqrt(b) for b, _ in scaled
+            ],
+        }
+        causes["thickness"] = {
+            "thickness": [0.02, 0.04, 0.08],
+            "flutter_speed": [uf, out["uf_thickness", 4].speed, out["uf_thickness", 8].speed],
+            "pitch_amplitude": [ref, out["thickness", 4].pitch_amplitude, out["thickness", 8].pitch_amplitude],
+        }
+        causes["wake"] = {
+            "truncated": {
+                "wake_length": 200 * LCO_DT,
+                "pitch_amplitude": out["wake", "truncated"].pitch_amplitude,
+                "status": out["wake", "truncated"].status,
+            },
+            "body": {"flutter_speed": uf, "pitch_amplitude": ref},
+        }
+        causes["dt"] = {
+            "dt": [0.1, 0.05],
+            "pitch_amplitude": [ref, out["dt", 0.05].pitch_amplitude],
+            "flutter_speed": [uf, uf05],
+        }
+        causes["n"] = {"n": [80, 120], "pitch_amplitude": [ref, out["n", 120].pitch_amplitude]}
+        sweep = out["sweep", "up-down"]
+        extra["sweep"] = [
+            {
+                "U_ratio": r.U_ratio,
+                "direction": "up" if i < len(SWEEP_UP) else "down",
+                "pitch_amplitude": r.pitch_amplitude,
+                "plunge_amplitude": r.plunge_amplitude,
+                "frequency": r.frequency,
+                "status": r.status,
+                "cycles": r.cycles,
+                "jones": section_lco(p, r.U_ratio).pitch_amplitude,
+            }
+            for i, r in enumerate(sweep)
+        ]
+        for r in extra["sweep"]:
+            log(
+                f"LCO sweep {r['direction']:4s} U/U_F = {r['U_ratio']:.2f}: panel {r['pitch_amplitude']:.5f} rad "
+                f"({r['status']}, {r['cycles']} cycles), Jones {r['jones']:.5f}"
+            )
+        extra["causes"] = causes
+        log(
+            f"LCO causes at 1.1: A sqrt(beta) {a_sqrt_b.round(5).tolist()} -> linear-aero limit {fit[1]:.5f} "
+            f"(amplitude effect {100 * causes['amplitude']['effect_at_beta3']:+.2f} %); thickness "
+            f"{causes['thickness']['pitch_amplitude']}; truncated wake "
+            f"{causes['wake']['truncated']['pitch_amplitude']:.5f};"
+            f" dt 0.05 {out['dt', 0.05].pitch_amplitude:.5f}; n 120 {out['n', 120].pitch_amplitude:.5f}"
+        )
+    return rows, extra
+
+
+# ---------------------------------------------------------------------------
+# Figures
+# ---------------------------------------------------------------------------
+
+
+def _pct(x, digits=2):
+    return f"{100 * x:+.{digits}f} %"
+
+
+def tables(record) -> str:
+    """The tables of docs/unsteady_validation.md, in Markdown, from a run's record."""
+    lines = []
+    w = record["wagner"]
+    lines += ["### Wagner", "", "| s | exact Φ(s) | Jones | panel L/L∞ | error | zero thickness (Δs = 0.05) |"]
+    lines += ["|---|---|---|---|---|---|"]
+    zero = record["wagner_details"]["thickness_series"]["error_at_zero_thickness"]
+    for r, z in zip(w, zero, strict=True):
+        lines.append(
+            f"| {r['s']:g} | {r['exact']:.5f} | {r['jones']:.5f} | {r['lift_ratio']:.5f} | {_pct(r['error'])} "
+            f"| {_pct(z)} |"
+        )
+    conv = record["wagner_details"]["convergence"]
+    if "ds" in conv:
+        lines += [
+            "",
+            "| t/c | order in Δs (s = 0.5 … 20) | error of the Δs → 0 limit (s = 0.5 … 20) |",
+            "|---|---|---|",
+        ]
+        for t in [k for k in conv["ds"] if k.isdigit()]:
+            c = conv["ds"][t]
+            lines.append(
+                f"| {t} % | {', '.join(f'{p:.2f}' for p in c['order'])} | "
+                f"{', '.join(_pct(e) for e in c['limit_error'])} |"
+            )
+        lines.append(
+            "| 0 (extrapolated) | | " + ", ".join(_pct(e) for e in conv["ds"]["limit_error_at_zero_thickness"]) + " |"
+        )
+    lines += ["", "### Theodorsen", ""]
+    lines += [
+        "| t/c | k | motion | \\|L\\|/(ρU²bA): panel / Theodorsen | lift phase: panel / Theodorsen | C (own a₀) "
+        "| \\|C\\| error | phase error | C (2π) | \\|C\\| error (2π) |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in record["theodorsen"]:
+        A = math.radians(0.5) if r["motion"] == "pitch" else math.radians(0.5) / r["k"]
+        h, al = (-1j * A, 0.0) if r["motion"] == "plunge" else (0.0, -1j * A)
+        L_t = complex(theodorsen_loads(h, al, r["k"], -0.5)[0])
+        lines.append(
+            f"| {100 * r['thickness']:g} % | {r['k']:g} | {r['motion']} | {r['lift_amplitude'] / A:.4f} / "
+            f"{abs(L_t) / A:.4f} | {r['lift_phase_deg']:+.2f}° / {math.degrees(np.angle(L_t / -1j)):+.2f}° "
+            f"| {r['C_real']:.4f}{r['C_imag']:+.4f}i | {_pct(r['magnitude_error'])} "
+            f"| {r['phase_error_deg']:+.2f}° | {r['C_2pi_real']:.4f}{r['C_2pi_imag']:+.4f}i "
+            f"| {_pct(r['magnitude_error_2pi'])} |"
+        )
+    zt = record["theodorsen_details"].get("zero_thickness")
+    if zt:
+        lines += [
+            "",
+            "| k | motion | |C| error at zero thickness | slope per 1 % t/c | phase error at zero thickness "
+            "| slope per 1 % t/c |",
+            "|---|---|---|---|---|---|",
+        ]
+        for z in zt:
+            lines.append(
+                f"| {z['k']:g} | {z['motion']} | {_pct(z['magnitude_error_at_zero_thickness'])} "
+                f"| {_pct(z['magnitude_slope_per_unit_tc'] / 100)} | {z['phase_error_deg_at_zero_thickness']:+.2f}° "
+                f"| {z['phase_slope_deg_per_unit_tc'] / 100:+.3f}° |"
+            )
+    lines += ["", "### Flutter", ""]
+    lines += [
+        "| set | Theodorsen p-k | determinant (independent) | Jones | panel (growth rates) | panel vs Theodorsen "
+        "| p-k, own C(k) | panel vs own-C p-k | p-k, own loads | panel vs own-loads p-k "
+        "| ω_F/ω_α panel / Theodorsen |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in record["flutter"]:
+        lines.append(
+            f"| {r['name']} | {r['theodorsen']['speed']:.5f} | {r['independent']['speed']:.5f} "
+            f"| {r['jones']['speed']:.5f} | {r['unsteady']['speed']:.5f} | {_pct(r['unsteady_vs_independent'])} "
+            f"| {r['pk_own_C']['speed']:.5f} | {_pct(r['unsteady_vs_pk_own_C'], 3)} "
+            f"| {r['pk_own_loads']['speed']:.5f} | {_pct(r['unsteady_vs_pk_own_loads'], 3)} "
+            f"| {r['unsteady']['frequency']:.4f} / {r['theodorsen']['frequency']:.4f} |"
+        )
+    lines += ["", "### LCO", ""]
+    lines += [
+        "| U/U_F | panel A (rad) | status, cycles | Jones A (time int.) | Jones HB | panel vs Jones "
+        "| DF Jones | DF Theodorsen | DF own C(k) | DF own loads | panel plunge / Jones | panel ω/ω_α / Jones |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in record["lco"]:
+        u, j, d = r["unsteady"], r["jones"], r["describing_function"]
+        hb = "" if j["harmonic_balance"] is None else f"{j['harmonic_balance']:.5f}"
+        lines.append(
+            f"| {r['U_ratio']:g} | {u['pitch_amplitude']:.5f} | {u['status']}, {u['cycles']} | "
+            f"{j['pitch_amplitude']:.5f} | {hb} | {_pct(r['pitch_vs_jones'])} | {d['jones']:.5f} | "
+            f"{d['theodorsen']:.5f} | {d['own_C']:.5f} | {d['own_loads']:.5f} "
+            f"| {u['plunge_amplitude']:.4f} / {j['plunge_amplitude']:.4f} "
+            f"| {u['frequency']:.4f} / {j['frequency']:.4f} |"
+        )
+    causes = record["lco_details"].get("causes")
+    if causes:
+        lines += ["", "| cause (U/U_F = 1.1) | setting | panel A (rad) | vs reference |", "|---|---|---|---|"]
+        ref = causes["reference"]["pitch_amplitude"]
+        lines.append(f"| reference | NACA 0002, n = 80, Δt = 0.1, body wake, β_α = 3 | {ref:.5f} | |")
+        a = causes["amplitude"]
+        for b, amp, jas in zip(a["beta"][1:], a["pitch_amplitude"][1:], a["jones_A_sqrt_beta"][1:], strict=True):
+            lines.append(
+                f"| amplitude | β_α = {b:g}: A√β_α = {amp * math.sqrt(b):.5f} (Jones {jas:.5f}) | {amp:.5f} "
+                f"| A√β_α {_pct(amp * math.sqrt(b) / (ref * math.sqrt(3)) - 1)} |"
+            )
+        th = causes["thickness"]
+        for t, uf, amp in zip(th["thickness"][1:], th["flutter_speed"][1:], th["pitch_amplitude"][1:], strict=True):
+            lines.append(
+                f"| thickness | t/c = {100 * t:g} % (own U_F = {uf:.4f}) | {amp:.5f} | {_pct(amp / ref - 1)} |"
+            )
+        w = causes["wake"]["truncated"]
+        lines.append(
+            f"| wake | truncated at {w['wake_length']:g} semichords, no far wake (same speed) "
+            f"| {w['pitch_amplitude']:.5f} "
+            f"| {_pct(w['pitch_amplitude'] / ref - 1)} |"
+        )
+        for label, setting, amp in (
+            ("time step", "Δt = 0.05", causes["dt"]["pitch_amplitude"][1]),
+            ("panels", "n = 120", causes["n"]["pitch_amplitude"][1]),
+        ):
+            lines.append(f"| {label} | {setting} | {amp:.5f} | {_pct(amp / ref - 1)} |")
+    sweep = record["lco_details"].get("sweep")
+    if sweep:
+        lines += ["", "| sweep | U/U_F | panel A (rad) | status, cycles | Jones A (rad) | panel vs Jones |"]
+        lines.append("|---|---|---|---|---|---|")
+        for r in sweep:
+            lines.append(
+                f"| {r['direction']} | {r['U_ratio']:g} | {r['pitch_amplitude']:.5f} | {r['status']}, {r['cycles']} "
+                f"| {r['jones']:.5f} | {_pct(r['pitch_amplitude'] / r['jones'] - 1)} |"
+            )
+    return "\n".join(lines) + "\n"
+
+
+def figures(record, out: Path):
+    """Every figure of docs/unsteady_validation.md from a run's record."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out.mkdir(parents=True, exist_ok=True)
+    for draw in FIGURES:
+        name = draw(plt, record, out)
+        if name:
+            log(f"wrote {out / name}")
+
+
+def _save(plt, fig, out: Path, name: str) -> str:
+    fig.tight_layout()
+    fig.savefig(out / name, dpi=120)
+    plt.close(fig)
+    return name
+
+
+def _loglog_fit(ax, x, y, colour, label):
+    """Points and their least-squares power law on log-log axes; returns the order."""
+    x, y = np.asarray(x, float), np.asarray(y, float)
+    keep = y > 0
+    p, c = np.polyfit(np.log(x[keep]), np.log(y[keep]), 1)
+    ax.loglog(x[keep], y[keep], "o", color=colour)
+    xx = np.geomspace(x[keep].min(), x[keep].max(), 20)
+    ax.loglog(xx, np.exp(c) * xx**p, "-", color=colour, linewidth=1, label=f"{label}: order {p:.2f}")
+    return p
+
+
+def fig_wagner(plt, record, out):
+    det = record["wagner_details"]
+    curves = det["curves"]
+    s = np.array(curves["s"])
+    # the first two steps carry the start's apparent-mass impulse (~1/Δs, then its rebound): off the scale
+    shown = s > 2.5 * WAGNER_DS
+    s = s[shown]
+    exact = wagner_function(s)
+    jones = jones_wagner_function(s)
+    thick = [k for k in curves if k != "s"]
+    colours = plt.cm.viridis(np.linspace(0, 0.85, len(thick)))
+    fig, (left, right) = plt.subplots(1, 2, figsize=(12, 4.8))
+    left.plot(s, exact, "k-", linewidth=2, label="Wagner, exact")
+    left.plot(s, jones, "k--", linewidth=1, label="R. T. Jones's approximation")
+    right.plot(s, 100 * (jones / exact - 1), "k--", linewidth=1, label="R. T. Jones's approximation")
+    for t, c in zip(thick, colours, strict=True):
+        v = np.array(curves[t])[shown]
+        left.plot(s, v, color=c, linewidth=1, label=f"panel, NACA 00{int(t):02d}")
+        right.plot(s, 100 * (v / exact - 1), color=c, linewidth=1.2, label=f"panel, NACA 00{int(t):02d}")
+    zero = det["thickness_series"]["error_at_zero_thickness"]
+    right.plot(WAGNER_S, 100 * np.array(zero), "rs", markerfacecolor="none", label="extrapolated to zero thickness")
+    lim = det["convergence"].get("ds", {}).get("limit_error_at_zero_thickness")
+    if lim is not None:
+        right.plot(WAGNER_S, 100 * np.array(lim), "rD", label=r"$\Delta s \to 0$, then zero thickness")
+    for ax in (left, right):
+        for sv in WAGNER_S:
+            ax.axvline(sv, color="0.85", linewidth=0.6, zorder=0)
+        ax.set_xlabel("s = U t / b (semichords travelled)")
+    right.axhspan(-2, 2, color="0.93", zorder=0)
+    right.axhline(0, color="k", linewidth=0.6)
+    right.set_ylim(-6, 2)
+    left.set_ylabel(r"$L(s)/L_\infty$")
+    right.set_ylabel(r"$L(s)/L_\infty$ over exact Wagner $\Phi(s)$ $-$ 1  (%)")
+    left.set_title(
+        r"Impulsive start at 1$\degree$: lift over the section's own steady lift"
+        f"\n(from s = {3 * WAGNER_DS:g}: the first two steps carry the start's apparent-mass impulse)",
+        fontsize=10,
+    )
+    right.set_title(rf"Error (n = {WAGNER_N}, $\Delta s$ = {WAGNER_DS}); grey band: $\pm$2 %", fontsize=10)
+    left.legend(fontsize=8, loc="lower right")
+    right.legend(fontsize=8, loc="lower right")
+    left.set_ylim(0.45, 1.0)
+    return _save(plt, fig, out, "wagner.png")
+
+
+def fig_wagner_convergence(plt, record, out):
+    conv = record["wagner_details"]["convergence"]
+    if "ds" not in conv:
+        return None
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.3))
+    ds = np.array(conv["ds"]["ds"])
+    exact = wagner_function(WAGNER_S)
+    series = conv["ds"][str(MAIN_THICKNESS)]
+    vals = np.array(series["lift_ratio"])
+    for j, c in zip((1, 2, 3), ("tab:blue", "tab:orange", "tab:green"), strict=True):
+        err = np.abs(vals[:, j] - series["richardson_limit"][j]) / exact[j]
+        _loglog_fit(axes[0], ds, err, c, f"s = {WAGNER_S[j]:g}")
+    axes[0].set_xlabel(r"$\Delta s = U\Delta t/b$")
+    axes[0].set_ylabel(r"|L/L$_\infty$ $-$ its Richardson limit| / $\Phi$")
+    axes[0].set_title(f"Time step, NACA 00{MAIN_THICKNESS:02d}, n = {WAGNER_N}", fontsize=10)
+    axes[0].legend(fontsize=8)
+    th = record["wagner_details"]["thickness_series"]
+    tc = 100 * np.array(th["thickness"])
+    errs = {t: np.array(v) / exact - 1 for t, v in th["lift_ratio"].items()}
+    ds_t = [int(t) for t in conv["ds"] if t.isdigit()]
+    for j, c in zip((1, 2, 3), ("tab:blue", "tab:orange", "tab:green"), strict=True):
+        y = 100 * np.array([errs[str(int(t))][j] for t in tc])
+        axes[1].plot(tc, y, "o", color=c, label=rf"s = {WAGNER_S[j]:g}, $\Delta s$ = {WAGNER_DS}")
+        xx = np.linspace(0, tc.max(), 10)
+        axes[1].plot(
+            xx,
+            100 * (th["error_at_zero_thickness"][j] + th["error_slope_per_unit_tc"][j] * xx / 100),
+            "-",
+            color=c,
+            linewidth=0.8,
+        )
+        lim = [100 * conv["ds"][str(t)]["limit_error"][j] for t in ds_t]
+        axes[1].plot(ds_t, lim, "D", color=c, markerfacecolor="none", label=rf"s = {WAGNER_S[j]:g}, $\Delta s \to 0$")
+        z = 100 * conv["ds"]["limit_error_at_zero_thickness"][j]
+        axes[1].plot([0], [z], "*", color=c, markersize=11)
+    axes[1].axhline(0, color="k", linewidth=0.6)
+    axes[1].set_xlabel("thickness t/c (%)")
+    axes[1].set_ylabel(r"$L/L_\infty$ over $\Phi$ $-$ 1 (%)")
+    axes[1].set_title("Thickness: linear; stars: zero thickness of the $\\Delta s \\to 0$ limits", fontsize=10)
+    axes[1].legend(fontsize=7, ncol=2)
+    n = np.array(conv["n"]["n"])
+    vals = np.array(conv["n"]["lift_ratio"])
+    for j, c in zip((1, 2, 3), ("tab:blue", "tab:orange", "tab:green"), strict=True):
+        err = np.abs(vals[:-1, j] - vals[-1, j]) / exact[j]
+        _loglog_fit(axes[2], n[:-1], err, c, f"s = {WAGNER_S[j]:g}")
+    axes[2].set_xlabel("panels n")
+    axes[2].set_ylabel(r"|L/L$_\infty$(n) $-$ L/L$_\infty$(n = 240)| / $\Phi$")
+    axes[2].set_title(rf"Panels, NACA 00{MAIN_THICKNESS:02d}, $\Delta s$ = {WAGNER_DS}", fontsize=10)
+    axes[2].legend(fontsize=8)
+    fig.suptitle("Wagner lift: convergence", fontsize=11)
+    return _save(plt, fig, out, "wagner_convergence.png")
+
+
+def _ck_points(record):
+    rows = record["theodorsen"]
+    return sorted({r["thickness"] for r in rows}), rows
+
+
+def fig_theodorsen(plt, record, out):
+    thick, rows = _ck_points(record)
+    colours = dict(zip(thick, plt.cm.viridis(np.linspace(0, 0.85, len(thick))), strict=True))
+    kk = np.geomspace(0.005, 20, 400)
+    C = theodorsen_function(kk)
+    fig = plt.figure(figsize=(13, 8))
+    grid = fig.add_gridspec(2, 3)
+    cplx = fig.add_subplot(grid[:, 0])
+    cplx.plot(C.real, C.imag, "k-", label="Theodorsen C(k)")
+    for k in THEODORSEN_K:
+        c = complex(theodorsen_function(k))
+        cplx.annotate(f"k={k:g}", (c.real, c.imag), textcoords="offset points", xytext=(6, -10), fontsize=8)
+    for t in thick:
+        for m, mk in (("pitch", "o"), ("plunge", "^")):
+            sel = [r for r in rows if r["thickness"] == t and r["motion"] == m]
+            cplx.plot(
+                [r["C_real"] for r in sel],
+                [r["C_imag"] for r in sel],
+                mk,
+                color=colours[t],
+                markerfacecolor="none" if m == "plunge" else colours[t],
+                markersize=6,
+                label=f"panel, {m}, t/c = {100 * t:g} %",
+            )
+    sel = [r for r in rows if r["thickness"] == MAIN_THICKNESS / 100 and r["motion"] == "pitch"]
+    cplx.plot(
+        [r["C_2pi_real"] for r in sel],
+        [r["C_2pi_imag"] for r in sel],
+        "x",
+        color="tab:red",
+        markersize=7,
+        label=f"panel, pitch, {MAIN_THICKNESS} %, normalised by 2$\\pi$",
+    )
+    cplx.set_xlabel("Re C")
+    cplx.set_ylabel("Im C")
+    cplx.set_title("C(k): circulatory lift over its quasi-steady value\n(own lift slope unless marked)", fontsize=10)
+    cplx.set_xlim(0.45, 1.05)
+    cplx.set_ylim(-0.24, 0.01)
+    cplx.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2 if len(thick) > 1 else 1)
+    mag, ph = fig.add_subplot(grid[0, 1]), fig.add_subplot(grid[1, 1])
+    emag, eph = fig.add_subplot(grid[0, 2]), fig.add_subplot(grid[1, 2])
+    mag.semilogx(kk, np.abs(C), "k-")
+    ph.semilogx(kk, np.degrees(np.angle(C)), "k-")
+    for t in thick:
+        for m, mk in (("pitch", "o"), ("plunge", "^")):
+            sel = sorted((r for r in rows if r["thickness"] == t and r["motion"] == m), key=lambda r: r["k"])
+            k = [r["k"] for r in sel]
+            Cp = np.array([complex(r["C_real"], r["C_imag"]) for r in sel])
+            face = "none" if m == "plunge" else colours[t]
+            kw = {"color": colours[t], "markerfacecolor": face, "markersize": 5}
+            mag.semilogx(k, np.abs(Cp), mk, **kw)
+            ph.semilogx(k, np.degrees(np.angle(Cp)), mk, **kw)
+            emag.semilogx(
+                k, [100 * r["magnitude_error"] for r in sel], mk + "-", linewidth=0.7, label=f"{m}, {100 * t:g} %", **kw
+            )
+            eph.semilogx(k, [r["phase_error_deg"] for r in sel], mk + "-", linewidth=0.7, **kw)
+    zero = record["theodorsen_details"].get("zero_thickness")
+    if zero:
+        for m, mk in (("pitch", "s"), ("plunge", "v")):
+            sel = sorted((z for z in zero if z["motion"] == m), key=lambda z: z["k"])
+            emag.semilogx(
+                [z["k"] for z in sel],
+                [100 * z["magnitude_error_at_zero_thickness"] for z in sel],
+                mk,
+                color="tab:red",
+                markerfacecolor="none",
+                markersize=8,
+                label=f"{m}, zero thickness",
+            )
+            eph.semilogx(
+                [z["k"] for z in sel],
+                [z["phase_error_deg_at_zero_thickness"] for z in sel],
+                mk,
+                color="tab:red",
+                markerfacecolor="none",
+                markersize=8,
+            )
+    emag.axhspan(-3, 3, color="0.93", zorder=0)
+    eph.axhspan(-2, 2, color="0.93", zorder=0)
+    for ax in (emag, eph):
+        ax.axhline(0, color="k", linewidth=0.6)
+    mag.set_ylabel("|C|")
+    ph.set_ylabel("phase of C (deg)")
+    emag.set_ylabel("|C| / |C_Theodorsen| $-$ 1 (%)")
+    eph.set_ylabel("phase error (deg)")
+    for ax in (ph, eph):
+        ax.set_xlabel("k = ω b / U")
+    emag.set_title("Errors (grey: ±3 %, ±2°)", fontsize=10)
+    mag.set_title(f"Theodorsen (line) and the panel model (n = {rows[0]['n_panels']}, Δs ≈ {CK_DS})", fontsize=10)
+    emag.legend(fontsize=7, ncol=2)
+    return _save(plt, fig, out, "theodorsen.png")
+
+
+def fig_theodorsen_convergence(plt, record, out):
+    conv = record["theodorsen_details"].get("convergence")
+    if not conv:
+        return None
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.3))
+    for k, c in (("0.5", "tab:blue"), ("1.0", "tab:orange")):
+        d = conv[k]
+        err = np.abs(np.array(d["magnitude_error"]) - d["limit_magnitude_error"])
+        _loglog_fit(axes[0], d["ds"], err, c, f"|C|, k = {k}")
+        errp = np.abs(np.array(d["phase_error_deg"]) - d["limit_phase_error_deg"]) * math.pi / 180
+        _loglog_fit(
+            axes[0], d["ds"], errp, {"tab:blue": "tab:cyan", "tab:orange": "tab:red"}[c], f"phase (rad), k = {k}"
+        )
+        errn = np.abs(np.array(d["magnitude_error_n"][:-1]) - d["magnitude_error_n"][-1])
+        axes[1].loglog(d["n"][:-1], errn, "o-", color=c, label=f"|C|, k = {k}: order {d['order_n']:.2f} (Richardson)")
+    axes[0].set_xlabel(r"$\Delta s$")
+    axes[0].set_ylabel("|error $-$ its Richardson limit|")
+    axes[0].set_title(f"Time step, NACA 00{MAIN_THICKNESS:02d} pitch, n = {CK_N}", fontsize=10)
+    axes[0].legend(fontsize=7)
+    axes[1].set_xlabel("panels n")
+    axes[1].set_ylabel("||C|(n) $-$ |C|(n = 240)| / |C_T|")
+    axes[1].set_title(rf"Panels, NACA 00{MAIN_THICKNESS:02d} pitch, $\Delta s$ = {CK_DS}", fontsize=10)
+    axes[1].legend(fontsize=7)
+    w = conv["wake_length"]
+    L = [x["wake_length"] for x in w["truncated"]]
+    dev = [x["deviation"] for x in w["truncated"]]
+    _loglog_fit(axes[2], L, dev, "tab:green", "wake truncated at L")
+    axes[2].axhline(
+        w["far_wake_exponential_deviation"],
+        color="tab:purple",
+        linestyle=":",
+        label=f"10 slots + exponential far wake: {w['far_wake_exponential_deviation']:.0e}",
+    )
+    axes[2].set_xlabel("wake length L (semichords)")
+    axes[2].set_ylabel("|C(L) / C(whole wake) $-$ 1|")
+    axes[2].set_title(f"Wake length, k = {w['k']}, eight cycles ({w['full_wake_length']:.0f} semichords)", fontsize=10)
+    axes[2].legend(fontsize=7)
+    fig.suptitle("Theodorsen's function from the panel model: convergence", fontsize=11)
+    return _save(plt, fig, out, "theodorsen_convergence.png")
+
+
+def _own_circulation(record):
+    own = record["flutter_details"]["own_C"]
+    return MeasuredCirculation([r["k"] for r in own], [complex(r["C_2pi_real"], r["C_2pi_imag"]) for r in own])
+
+
+def _own_measured_loads(record):
+    own = record["flutter_details"]["own_C"]
+    if not all("transfer" in r for r in own):
+        return None
+    T = [[[complex(*z) for z in row] for row in r["transfer"]] for r in own]
+    return MeasuredAerodynamics([r["k"] for r in own], T)
+
+
+def fig_flutter(plt, record, out):
+    rows = {r["name"]: r for r in record["flutter"]}
+    own = _own_circulation(record)
+    loads = _own_measured_loads(record)
+    names = [n for n in ("textbook", "LPW") if n in rows]
+    fig, axes = plt.subplots(1, len(names) + 1, figsize=(5.2 * (len(names) + 1), 4.5))
+    for ax, name in zip(axes, names, strict=False):
+        r = rows[name]
+        th_speed = r["theodorsen"]["speed"]
+        speeds = th_speed * np.linspace(0.8, 1.2, 81)
+        models = [(None, "k-", "p-k, Theodorsen C(k)"), (own, "b--", "p-k, panel model's own C(k)")]
+        if loads is not None:
+            models.append((loads, "g:", "p-k, panel model's own measured loads"))
+        for circ, style, label in models:
+            try:
+                res = flutter_speed(SETS[name], speeds=speeds, circulation=circ)
+            except ValueError:  # the p-k bracket lost on this grid: pk_with_circulation's grid
+                res = flutter_speed(SETS[name], speeds=th_speed * np.arange(0.6, 1.6, 0.005), circulation=circ)
+            mode = res.mode
+            ax.plot(res.curve_speed[:, mode], res.curve_decay_rate[:, mode], style, linewidth=1.2, label=label)
+        pts = list(r["unsteady"]["samples"])
+        if name == "textbook" and "textbook_growth_curve" in record["flutter_details"]:
+            pts += record["flutter_details"]["textbook_growth_curve"]
+        pts = np.array(sorted(pts))
+        ax.plot(
+            pts[:, 0], pts[:, 1], "o", color="tab:red", markerfacecolor="none", label="panel model, time simulation"
+        )
+        ax.axhline(0, color="k", linewidth=0.6)
+        ax.plot(r["unsteady"]["speed"], 0, "r*", markersize=12, label=f"panel U_F = {r['unsteady']['speed']:.4f}")
+        ax.plot(th_speed, 0, "ks", markerfacecolor="none", markersize=8, label=f"Theodorsen U_F = {th_speed:.4f}")
+        ax.set_xlim(speeds[0], speeds[-1])
+        ax.set_xlabel(r"$U^* = U/(b\,\omega_\alpha)$")
+        ax.set_ylabel(r"flutter mode's growth rate Re $\lambda/\omega_\alpha$")
+        p = SETS[name]
+        ax.set_title(
+            f"{name}: a={p.a:g}, x_a={p.x_alpha:g}, r_a^2={p.r_alpha2:g}, sigma={p.sigma:g}, mu={p.mu:g}", fontsize=9
+        )
+        ax.legend(fontsize=7, loc="upper left")
+    ax = axes[-1]
+    x = np.arange(len(rows))
+    bars = (
+        ("unsteady_vs_independent", "tab:red", "panel (time simulation) vs Theodorsen"),
+        ("unsteady_vs_pk_own_C", "tab:blue", "panel vs p-k with its own C(k)"),
+        ("unsteady_vs_pk_own_loads", "tab:green", "panel vs p-k with its own measured loads"),
+    )
+    values = []
+    for i, (key, colour, label) in enumerate(bars):
+        v = [100 * r[key] for r in rows.values()]
+        values += v
+        ax.bar(x + 0.27 * (i - 1), v, 0.27, color=colour, label=label)
+    ax.axhline(0, color="k", linewidth=0.6)
+    ax.axhspan(-3, 3, color="0.93", zorder=0)
+    ax.set_xticks(x, list(rows))
+    ax.set_ylim(min(-1.0, min(values) - 0.3), max(0.5, max(values) + 0.3))
+    ax.set_ylabel("flutter speed difference (%)")
+    ax.set_title(
+        f"U_F on NACA 00{FLUTTER['thickness']:02d}, n = {FLUTTER['n_panels']}, Δt = {FLUTTER['dt']} (grey: ±3 %)",
+        fontsize=9,
+    )
+    ax.legend(fontsize=7, loc="lower left")
+    return _save(plt, fig, out, "flutter.png")
+
+
+def fig_flutter_convergence(plt, record, out):
+    conv = record["flutter_details"].get("convergence")
+    if not conv:
+        return None
+    fig, axes = plt.subplots(1, 4, figsize=(16, 4))
+    d = conv["dt"]
+    err = np.abs(np.array(d["speed"]) - d["limit"]) / d["limit"]
+    _loglog_fit(axes[0], d["values"], err, "tab:blue", "U_F")
+    axes[0].set_xlabel(r"$U\Delta t/b$")
+    axes[0].set_ylabel("|U_F $-$ Richardson limit| / limit")
+    axes[0].set_title(f"Time step (limit {d['limit']:.5f})", fontsize=10)
+    axes[0].legend(fontsize=8)
+    d = conv["n"]
+    err = np.abs(np.array(d["speed"][:-1]) - d["limit"]) / d["limit"]
+    axes[1].loglog(d["values"][:-1], err, "o-", color="tab:blue", label=f"order {d['order']:.2f} (Richardson)")
+    axes[1].set_xlabel("panels n")
+    axes[1].set_ylabel("|U_F $-$ Richardson limit| / limit")
+    axes[1].set_title(f"Panels (limit {d['limit']:.5f})", fontsize=10)
+    axes[1].legend(fontsize=8)
+    d = conv["thickness"]
+    tc = np.array(d["values"], float)
+    axes[2].plot(tc, d["speed"], "o", color="tab:blue", label="panel model")
+    xx = np.linspace(0, tc.max(), 10)
+    axes[2].plot(
+        xx,
+        d["zero_thickness"] + d["slope_per_unit_tc"] * xx / 100,
+        "-",
+        color="tab:blue",
+        linewidth=0.8,
+        label=f"linear fit: {d['zero_thickness']:.5f} at zero thickness",
+    )
+    th = next(r for r in record["flutter"] if r["name"] == "textbook")["theodorsen"]["speed"]
+    axes[2].axhline(th, color="k", linestyle="--", label=f"Theodorsen {th:.5f}")
+    axes[2].set_xlabel("thickness t/c (%)")
+    axes[2].set_ylabel(r"$U_F/(b\,\omega_\alpha)$")
+    axes[2].set_title("Thickness", fontsize=10)
+    axes[2].legend(fontsize=8)
+    d = conv["wake"]
+    _loglog_fit(axes[3], d["values"][:-1], d["deviation"], "tab:green", "truncated wake")
+    axes[3].set_xlabel("wake length L (semichords)")
+    axes[3].set_ylabel("|U_F(L) / U_F(whole wake) $-$ 1|")
+    axes[3].set_title("Wake length (runs of 126 semichords)", fontsize=10)
+    axes[3].legend(fontsize=8)
+    fig.suptitle(
+        "Textbook section: convergence of the panel model's flutter speed (NACA 0002, n = 80, Δt = 0.05 unless varied)",
+        fontsize=11,
+    )
+    return _save(plt, fig, out, "flutter_convergence.png")
+
+
+def fig_lco(plt, record, out):
+    from flutter_env.analysis import harmonic_balance_lco
+
+    rows = record["lco"]
+    name = rows[0]["section"]
+    p = (
+        SectionParameters.lee_price_wong(beta_alpha=3.0)
+        if name == "LPW"
+        else SectionParameters.textbook(beta_alpha=3.0)
+    )
+    causes = record["lco_details"].get("causes")
+    fig, axes = plt.subplots(1, 2 if causes else 1, figsize=(13 if causes else 6.5, 4.8), squeeze=False)
+    ax = axes[0, 0]
+    sweep = record["lco_details"].get("sweep")
+    ur = np.linspace(1.005, 1.32 if sweep else 1.25, 40)
+    hb = []
+    for u in ur:
+        b = [x for x in harmonic_balance_lco(p, float(u)) if x.stable]
+        hb.append(b[-1].pitch_amplitude if b else np.nan)
+    ax.plot(ur, np.degrees(hb), "k-", label="Jones, harmonic balance (3 harmonics)")
+    u = [r["U_ratio"] for r in rows]
+    ax.plot(
+        u,
+        [math.degrees(r["jones"]["pitch_amplitude"]) for r in rows],
+        "ks",
+        markerfacecolor="none",
+        markersize=8,
+        label="Jones, time integration",
+    )
+    ax.plot(
+        u,
+        [math.degrees(r["describing_function"]["own_C"]) for r in rows],
+        "b^",
+        markerfacecolor="none",
+        label="describing function, panel model's own C(k)",
+    )
+    ax.plot(
+        u,
+        [math.degrees(r["describing_function"]["own_loads"]) for r in rows],
+        "gv",
+        markerfacecolor="none",
+        label="describing function, panel model's own measured loads",
+    )
+    ax.plot(
+        u,
+        [math.degrees(r["unsteady"]["pitch_amplitude"]) for r in rows],
+        "ro",
+        label="panel model, time simulation (from Jones's cycle)",
+    )
+    if sweep:
+        for direction, marker, shift in (("up", ">", -0.004), ("down", "<", 0.004)):
+            pts = [r for r in sweep if r["direction"] == direction]
+            ax.plot(
+                [r["U_ratio"] + shift for r in pts],
+                [math.degrees(r["pitch_amplitude"]) for r in pts],
+                marker,
+                color="tab:orange",
+                markersize=6,
+                label=f"panel model, swept {direction} (each from the last cycle; offset ±0.004 in U/U_F)",
+            )
+    for r in rows:
+        ax.annotate(
+            f"{100 * r['pitch_vs_jones']:+.1f} %",
+            (r["U_ratio"], math.degrees(r["unsteady"]["pitch_amplitude"])),
+            textcoords="offset points",
+            xytext=(6, -12),
+            fontsize=8,
+            color="tab:red",
+        )
+    ax.set_xlabel("U/U_F (each model's own U_F)")
+    ax.set_ylabel("pitch amplitude (deg, half peak-to-peak)")
+    ax.set_title(f"{name} section, cubic pitch spring β_α = 3", fontsize=10)
+    ax.legend(fontsize=7.5, loc="lower right")
+    ax.set_ylim(bottom=0)
+    if causes:
+        ax = axes[0, 1]
+        a = causes["amplitude"]
+        inv = 1 / np.array(a["beta"])
+        ax.plot(inv, a["A_sqrt_beta"], "ro", label="panel model (body wake)")
+        xx = np.linspace(0, inv.max(), 10)
+        fit = np.polyfit(inv, a["A_sqrt_beta"], 1)
+        ax.plot(xx, np.polyval(fit, xx), "r-", linewidth=0.8, label=f"linear fit, limit {fit[1]:.4f}")
+        ax.plot(inv, a["jones_A_sqrt_beta"], "ks", markerfacecolor="none", label="Jones (linear aerodynamics)")
+        # the other causes at β_α = 3, spread sideways of 1/3 to stay apart
+        w = causes["wake"]["truncated"]
+        others = [
+            (w["pitch_amplitude"], "gD", f"wake truncated at {w['wake_length']:g} b, no far wake"),
+            (causes["n"]["pitch_amplitude"][1], "bx", f"n = {causes['n']['n'][1]} panels"),
+            (causes["dt"]["pitch_amplitude"][1], "c+", f"Δt = {causes['dt']['dt'][1]:g}"),
+        ]
+        th = causes["thickness"]
+        for t, amp in zip(th["thickness"][1:], th["pitch_amplitude"][1:], strict=True):
+            others.append((amp, "v", f"t/c = {100 * t:g} % (own U_F)"))
+        purple = iter(("tab:purple", "tab:pink"))
+        for i, (amp, style, label) in enumerate(others):
+            kw = {"color": next(purple), "markerfacecolor": "none"} if style == "v" else {}
+            ax.plot([1 / 3 - 0.04 + 0.02 * i], [amp * math.sqrt(3)], style, markersize=7, label=label, **kw)
+        ax.set_xlabel(r"$1/\beta_\alpha$  (amplitude$^2$ $\propto$ $1/\beta_\alpha$)")
+        ax.set_ylabel(r"$A\sqrt{\beta_\alpha}$ (rad): constant if the aerodynamics is linear")
+        ax.set_title(
+            "U/U_F = 1.1: the amplitude (β_α = 3, 12, 48) and, at β_α = 3 (1/β_α = 1/3, spread),\n"
+            "the wake, panels, time step and thickness",
+            fontsize=9,
+        )
+        ax.legend(fontsize=7, loc="lower left")
+    return _save(plt, fig, out, "lco.png")
+
+
+FIGURES = [
+    fig_wagner,
+    fig_wagner_convergence,
+    fig_theodorsen,
+    fig_theodorsen_convergence,
+    fig_flutter,
+    fig_flutter_convergence,
+    fig_lco,
+]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--quick", action="store_true", help="a reduced set, under 3 minutes on 2 cores")
+    ap.add_argument("--json", type=Path, default=None, help="write every number here")
+    ap.add_argument("--figures", type=Path, default=None, help="write the PNG figures into this directory")
+    ap.add_argument("--workers", type=int, default=2, help="local worker processes (default 2)")
+    ap.add_argument("--scheduler", metavar="ADDRESS", default=None, help="run the cases on a Dask cluster")
+    ap.add_argument(
+        "--ck-thicknesses",
+        default="1,2,4,8",
+        metavar="T,T,...",
+        help="t/c (%%) of the full run's C(k) series (default 1,2,4,8; must include 2)",
+    )
+    ap.add_argument(
+        "--no-convergence",
+        action="store_true",
+        help="leave out the convergence studies of C(k) (Δs, n, wake, run length) and U_F (Δt, n, t, wake)",
+    )
+    ap.add_argument("--replot", type=Path, default=None, metavar="JSON", help="only draw the figures of a saved run")
+    ap.add_argument(
+        "--resume",
+        type=Path,
+        default=None,
+        metavar="JSON",
+        help="take the parts already in this record (e.g. a run's .partial.json) and run the rest",
+    )
+    args = ap.parse_args(argv)
+    if args.workers < 1:
+        ap.error(f"--workers must be >= 1, got {args.workers}")
+    try:
+        ck_thick = tuple(sorted({int(t) for t in args.ck_thicknesses.split(",")}))
+    except ValueError:
+        ap.error(f"--ck-thicknesses must be integers separated by commas, got {args.ck_thicknesses!r}")
+    if MAIN_THICKNESS not in ck_thick or not all(1 <= t <= 30 for t in ck_thick):
+        ap.error(f"--ck-thicknesses must lie in 1..30 and include {MAIN_THICKNESS}, got {args.ck_thicknesses!r}")
+    RUN.update(workers=args.workers, ck_thicknesses=ck_thick, convergence=not args.no_convergence)
+    if args.replot is not None:
+        if args.figures is None:
+            ap.error("--replot needs --figures DIR")
+        record = json.loads(args.replot.read_text())
+        figures(record, args.figures)
+        (args.figures / "tables.md").write_text(tables(record))
+        return 0
+    record = {
+        "command": "python scripts/validate_unsteady.py " + " ".join(sys.argv[1:] if argv is None else argv),
+        "versions": {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__},
+        "quick": args.quick,
+        "run": {**RUN, "ck_thicknesses": list(RUN["ck_thicknesses"])},
+    }
+    if args.resume is not None:
+        done = json.loads(args.resume.read_text())
+        if done.get("quick") != args.quick or done.get("run", record["run"]) != record["run"]:
+            ap.error(f"--resume {args.resume}: that run's options differ from these")
+        record = {**done, **{k: v for k, v in record.items() if k not in done}}
+        record["resumed_from"] = str(args.resume)
+
+    def checkpoint():  # the parts done so far, should a later one fail
+        if args.json is not None:
+            args.json.parent.mkdir(parents=True, exist_ok=True)
+            args.json.with_suffix(".partial.json").write_text(json.dumps(record, indent=1, default=float))
+
+    with scheduler_executor(args.scheduler, args.workers) as executor:
+        if "wagner" not in record:
+            record["wagner"], record["wagner_details"] = wagner_part(args.quick, executor)
+            checkpoint()
+        if "theodorsen" not in record:
+            record["theodorsen"], record["theodorsen_details"] = theodorsen_part(args.quick, executor)
+            checkpoint()
+        if "flutter" not in record:
+            record["flutter"], record["flutter_details"], own = flutter_part(args.quick, executor, record["theodorsen"])
+            checkpoint()
+        else:
+            own = (_own_circulation(record), _own_measured_loads(record))
+        record["lco"], record["lco_details"] = lco_part(
+            args.quick, executor, record["flutter"], record["flutter_details"], own
+        )
+    if args.json is not None:
+        args.json.with_suffix(".partial.json").unlink(missing_ok=True)
+    record["seconds"] = round(time.time() - T0, 1)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(record, indent=1, default=float))
+        log(f"wrote {args.json}")
+    if args.figures is not None:
+        figures(record, args.figures)
+        (args.figures / "tables.md").write_text(tables(record))
+    print(tables(record))
+    log(f"done in {record['seconds']} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
