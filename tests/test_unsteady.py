@@ -152,6 +152,15 @@ def test_bad_input(thin):
     flow.state.wake_vertices[-1] = 1.0 + 0.0j  # mid-chord, inside the section
     with pytest.raises(FlowError, match="wake crosses the body"):
         flow.step(Kinematics(alpha=0.05))
+    # a wake vortex that jumps through the thin section in one step (the body plunges up past
+    # it by 0.1 semichord) and lands outside again, below it: the inside check alone misses it
+    for wake in ("inertial", "free"):
+        flow = UnsteadyFlow(thin, UnsteadyConfig(dt=0.1, wake=wake), Kinematics(), start="rest")
+        for _ in range(3):
+            flow.step(Kinematics(alpha=0.01))
+        flow.state.wake_vertices[-1] = 1.0 + 0.05j  # above mid-chord (half-thickness 0.02)
+        with pytest.raises(FlowError, match="passed through the body"):
+            flow.step(Kinematics(alpha=0.01, h=-0.1))
     flow = UnsteadyFlow(thin, UnsteadyConfig(dt=0.1, wake="inertial"), Kinematics(), start="rest")
     flow.step(Kinematics(alpha=0.05))
     flow.state.wake_G[0] = np.nan

@@ -452,6 +452,18 @@ class UnsteadyFlow:
             # sheet's velocity is singular at its node); the others with the local flow
             u = self._free_velocity(old, P[1:])
             P = np.concatenate([[P[0] + cfg.U_inf * dt], P[1:] + dt * u])
+        # a vertex must not pass through the wall in one step (old body-frame position to the new
+        # one; it could land outside again, past a thin section, where the inside check sees nothing)
+        # (vertex 0 starts at the trailing edge, on the contour: it is the shedding, not checked)
+        crossed = _paths_cross_contour(
+            self._to_body(old.wake_vertices[1:], old.kin), self._to_body(P[1:], kin), old.nodes
+        )
+        if crossed is not None:
+            crossed += 1
+            raise FlowError(
+                f"a wake vortex passed through the body at t = {old.t:.6g}: vertex {crossed} crossed a panel"
+                f" in one step (dt = {dt!r}: reduce it, or use a smoother motion)"
+            )
         te = self._te_inertial(kin)
         P = np.concatenate([[te], P])
         G = np.concatenate([[0.0], old.wake_G])
@@ -657,6 +669,20 @@ class UnsteadyFlow:
         M = -float(np.sum((np.conj(mid - self.z_ref) * (-p * n_out * L)).imag))
         self._last_speed2 = speed2
         return p, complex(F_body * rot), M
+
+
+def _paths_cross_contour(p, q, z):
+    """The index of the first straight path p_i -> q_i that crosses a panel z_k -> z_{k+1}
+    (a proper crossing: the endpoints strictly on opposite sides of each other's line), or None."""
+    p, q = np.asarray(p)[:, None], np.asarray(q)[:, None]
+    a, b = z[None, :-1], z[None, 1:]
+
+    def side(o, u, w):  # sign of cross(u - o, w - o)
+        return np.sign(((u - o).conj() * (w - o)).imag)
+
+    hit = (side(p, q, a) * side(p, q, b) < 0) & (side(a, b, p) * side(a, b, q) < 0)
+    rows = np.flatnonzero(hit.any(axis=1))
+    return int(rows[0]) if rows.size else None
 
 
 def _circulation(z, gamma) -> float:
