@@ -1,30 +1,57 @@
 #!/usr/bin/env python
-"""Benchmarks of the flow engines (flutter_env.fsi): dense against fast.
+"""Benchmarks of flutter-env: the flow engines, the batched envs, training and compile time.
 
-Sections:
+Sections (``--sections``, default all):
 
-(a) substeps per second (FlutterModel.step, the paper model with the lift
-    history) of the dense and the fast engine at n = 240, measured in the
-    same run in interleaved blocks, and their ratio;
-(b) cost per substep for n = 120, 240, 480, 960 (the paper default airfoil
-    with P = 15, 30, 60, 120 points per interval) for both engines, with the
-    growth exponent fitted between n = 240 and 960;
-(c) vector-env throughput: the batched AirfoilFlutterVectorEnv
-    (gym.make_vec(..., vectorization_mode="vector_entry_point")) for
-    N = 1, 8, 64, 256 at n = 240, aggregate substeps/s and env steps/s,
-    against one single env in the same run;
-(d) the inviscid solve of AeroSandbox at the same n, when it is importable
-    (skipped with a message otherwise; it is not a dependency).
+(a) cost per substep of the dense reference and of the compiled fast path, for
+    both flow models, at n = 120, 240, 480, 960 (the paper default airfoil with
+    P = 15, 30, 60, 120 points per interval, n = 8 P), with the growth exponent
+    fitted over n >= 240:
+      quasi-steady: ``FlutterConfig(airfoil=..., solver="dense" | "fast")``, the
+        paper model with the lift history, U∞ = 1;
+      unsteady: the same airfoil and segment (moving knot 2) with
+        ``aero="unsteady"`` (Kelvin wake, body-frame wake slots and far wake);
+        and the v1 configuration (``flutter_env.envs.v1_config``: the NACA 0012
+        typical section with its trailing-edge segment) at n = 120 and 240.
+    dense = ``model.advance(k)`` on a ``solver="dense"`` config (numpy, the
+    Python step per substep); fast = ``model.advance(k)`` on ``solver="fast"``
+    (the compiled stepper, k substeps per call). Dense and fast blocks alternate;
+    the ratio is taken block by block.
+(b) batched env throughput: ``gym.make_vec(id, num_envs=N,
+    vectorization_mode="vector_entry_point")`` for N = 1, 16, 64, 256, for
+    AirfoilFlutter-v0 (n = 240, 10 substeps per env step), AirfoilFlutter-v1
+    (n = 120, 20 substeps) and v1 at n_panels = 240, random actions, with the
+    kernel thread pool at 1 and 2 threads (``flutter_env._numba.set_threads``,
+    alternating blocks on the same vector env); aggregate substeps/s, v1 also in
+    simulated limit-cycle periods per second, and the compiled kernel alone
+    (``run.run(substeps, active)``, the stepper call inside ``venv.step``).
+(c) env steps/s of one ``gym.make`` env (v0 and v1, alternating blocks).
+(d) SB3 PPO training: env steps/s of ``PPO("MlpPolicy", VecNormalize(
+    make_sb3_vec_env(id, n_envs=16)))`` with agents/hyperparams/ppo.yml's
+    AirfoilFlutter-v0 settings (v1 has no entry there: the same settings), the
+    share of it spent in the env, and the implied time for 163,840 steps.
+(e) compile time: a subprocess with ``NUMBA_CACHE_DIR`` set to a fresh
+    temporary directory runs the first call of every kernel family (stage by
+    stage), then a second subprocess on the now warm cache runs the same
+    stages; compile time = cold - warm, per stage.
+(f) the wake models' cost per substep with an episode-long wake: the v1 section
+    (``v1_config(n_panels=240)``: 190 panels after its regridding; Δt = 0.1, an episode = 800 time
+    units = 8000 substeps) with the body-frame wake and its exponential far wake
+    (the env default: fast and dense), the body-frame wake of 8000 explicit slots
+    (the whole episode's wake, far_wake="none": fast and dense), and the
+    Lagrangian wakes ("inertial", "free": the dense reference only; the fast
+    path is the body-frame wake's), run over an episode first (with the
+    far-wake merging), against the quasi-steady fast engine at n = 240.
 
-Timings on a shared machine are noisy: every figure is the median over
-repeated blocks, dense and fast blocks alternate, and ratios are taken
-block by block. BLAS runs single-threaded unless ``--threads`` says otherwise
-(the per-step linear algebra is small, and threads fight over two cores).
+Timings on a shared machine are noisy: every figure is a median over
+repeated blocks, compared things alternate block by block, ratios are taken
+block by block. BLAS runs single-threaded unless ``--blas-threads`` says
+otherwise (the dense reference's linear algebra is small, and BLAS threads
+fight over the cores: a 10x slower dense step with OpenBLAS's default here).
 
-    python scripts/benchmark.py            # full run (a few minutes)
-    python scripts/benchmark.py --quick    # under 5 minutes
-    python scripts/benchmark.py --json out.json --profile
-    python scripts/benchmark.py --sections c    # only the vector env
+    python scripts/benchmark.py --json bench.json --profile   # full run (~15-25 min)
+    python scripts/benchmark.py --quick                        # a few minutes
+    python scripts/benchmark.py --sections b --kernel-threads 1,2
 """
 
 from __future__ import annotations
@@ -33,314 +60,804 @@ import argparse
 import json
 import os
 import platform
+import subprocess
 import sys
+import tempfile
 import time
+import warnings
 
 
 def _parse(argv=None):
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--quick", action="store_true", help="fewer steps and repeats (under 5 minutes)")
+    p.add_argument("--quick", action="store_true", help="fewer steps and repeats (a few minutes)")
     p.add_argument("--json", metavar="PATH", help="write the results to PATH as JSON")
-    p.add_argument("--threads", type=int, default=1, help="BLAS threads (default 1; 0 leaves the library default)")
-    p.add_argument("--profile", action="store_true", help="also print a cProfile summary of a step of each engine")
-    p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (b) (n = 8 P)")
-    p.add_argument("--sections", default="abcd", help="which sections to run, e.g. 'c' (default: abcd)")
+    p.add_argument(
+        "--blas-threads",
+        "--threads",
+        dest="blas_threads",
+        type=int,
+        default=1,
+        help="BLAS threads (default 1; 0 leaves the library default)",
+    )
+    p.add_argument("--kernel-threads", default="1,2", help="numba kernel thread counts for (b) (default 1,2)")
+    p.add_argument("--profile", action="store_true", help="also profile a v1 vector-env step and a v1 substep")
+    p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (a) (n = 8 P)")
+    p.add_argument("--sections", default="abcdef", help="which sections to run, e.g. 'be' (default: abcdef)")
     return p.parse_args(argv)
 
 
 ARGS = _parse() if __name__ == "__main__" else None
-if ARGS is not None and ARGS.threads > 0:  # before numpy is imported
+if ARGS is not None and ARGS.blas_threads > 0:  # before numpy is imported
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ[var] = str(ARGS.threads)
+        os.environ[var] = str(ARGS.blas_threads)
 
 import numpy as np  # noqa: E402
 
 from flutter_env.fsi import FlutterConfig, FlutterModel  # noqa: E402
 from flutter_env.geometry import Airfoil  # noqa: E402
 
-
-def _config(P: int = 30, solver: str = "fast") -> FlutterConfig:
-    # the paper model at U∞ = 1; a wide displacement bound so that no run stops
-    return FlutterConfig(airfoil=Airfoil.paper_default(points_per_interval=P), solver=solver, max_displacement=0.2)
+# a small start perturbation (below a quarter of the node spacing at n = 960)
+PERTURBATION = 5e-4 + 2.5e-4j
 
 
-def _block(model: FlutterModel, steps: int) -> tuple[float, float]:
-    """Wall and CPU seconds per step over ``steps`` steps."""
-    w, c = time.perf_counter(), time.process_time()
-    for _ in range(steps):
-        model.step()
-    return (time.perf_counter() - w) / steps, (time.process_time() - c) / steps
+def _median(x) -> float:
+    return float(np.median(np.asarray(x, dtype=float)))
 
 
-def _new_model(P: int, solver: str) -> tuple[FlutterModel, float]:
+# -- (a) dense against fast, per substep ------------------------------------------------
+
+
+def _paper_config(P: int, solver: str, aero: str) -> FlutterConfig:
+    # the paper model at U∞ = 1 (its default airfoil, moving knot 2); a wide
+    # displacement bound so that no run stops
+    return FlutterConfig(
+        airfoil=Airfoil.paper_default(points_per_interval=P), solver=solver, aero=aero, max_displacement=0.2
+    )
+
+
+def _start(model, case: str) -> None:
+    if case == "v1":
+        model.reset(section_state=(0.0, 0.06, 0.0, 0.0))
+    else:
+        model.reset(perturbation=PERTURBATION)
+
+
+def _new_model(case: str, size: int, solver: str):
     t = time.perf_counter()
-    model = FlutterModel(_config(P, solver))
+    if case == "v1":
+        from flutter_env.envs import v1_config
+
+        model = FlutterModel(v1_config(n_panels=size, solver=solver))
+    else:
+        model = FlutterModel(_paper_config(size, solver, case))
+    _start(model, case)
     return model, time.perf_counter() - t
 
 
-def bench_ratio(quick: bool, compute_lift: bool = True) -> dict:
-    """(a) dense and fast substeps per second at n = 240, interleaved."""
-    repeats = 5 if quick else 15
-    nd, nf = (4, 200) if quick else (15, 1000)
-    dense = FlutterModel(_config(30, "dense"), compute_lift=compute_lift)
-    fast = FlutterModel(_config(30, "fast"), compute_lift=compute_lift)
-    _block(dense, 2)
-    _block(fast, 20)
-    rows = []
-    for _ in range(repeats):
-        wd, cd = _block(dense, nd)
-        wf, cf = _block(fast, nf)
-        rows.append((wd, cd, wf, cf))
-    a = np.array(rows)
-    med = np.median(a, axis=0)
-    return {
-        "n": dense.base_nodes.size - 1,
-        "compute_lift": compute_lift,
-        "repeats": repeats,
-        "dense_step_s": float(med[0]),
-        "fast_step_s": float(med[2]),
-        "dense_step_cpu_s": float(med[1]),
-        "fast_step_cpu_s": float(med[3]),
-        "dense_steps_per_s": float(1.0 / med[0]),
-        "fast_steps_per_s": float(1.0 / med[2]),
-        "ratio": float(np.median(a[:, 0] / a[:, 2])),
-        "ratio_cpu": float(np.median(a[:, 1] / a[:, 3])),
-        "ratio_range": [float(np.min(a[:, 0] / a[:, 2])), float(np.max(a[:, 0] / a[:, 2]))],
-        "fast_engine": {
-            "updates": fast.engine.stats.updates,
-            "rebases": fast.engine.stats.rebases,
-            "max_backward_error": fast.engine.stats.max_backward_error,
-        },
-    }
+def _advance_block(model, case: str, steps: int) -> tuple[float, int]:
+    """Wall seconds per substep of ``model.advance(steps)`` and the restarts a failed run needed."""
+    restarts, done = 0, 0
+    t = time.perf_counter()
+    while done < steps:
+        res = model.advance(steps - done)
+        done += res.n_done
+        if res.status != "ok":
+            restarts += 1
+            _start(model, case)
+    return (time.perf_counter() - t) / steps, restarts
 
 
-def bench_scaling(quick: bool, sizes) -> dict:
-    """(b) cost per substep against n for both engines."""
-    out = {"n": [], "dense_step_s": [], "fast_step_s": [], "dense_setup_s": [], "fast_setup_s": []}
-    for P in sizes:
-        dense, td = _new_model(P, "dense")
-        fast, tf = _new_model(P, "fast")
+def bench_engines(case: str, sizes, quick: bool) -> dict:
+    """(a) dense and fast cost per substep against n for one case ("quasi_steady",
+    "unsteady": the paper airfoil with P per interval; "v1": v1_config(n_panels))."""
+    out = {"case": case, "rows": []}
+    repeats = 3 if quick else 7
+    for size in sizes:
+        dense, td = _new_model(case, size, "dense")
+        fast, tf = _new_model(case, size, "fast")
+        assert fast.compiled and not dense.compiled, (case, size)
         n = dense.base_nodes.size - 1
-        # about the same wall time per block for each size
-        nd = max(2, int((4 if quick else 12) * (240 / n) ** 2))
-        nf = max(20, int((150 if quick else 400) * (240 / n)))
-        repeats = 3 if quick else 7
-        _block(dense, 1)
-        _block(fast, 5)
-        d, f = [], []
+        # about the same wall time per block for each size (dense ~ n^2.2, fast ~ n)
+        budget = 0.35 if quick else 1.0
+        probe, _ = _advance_block(dense, case, 1)
+        nd = max(1, int(budget / max(probe, 1e-6)))
+        fprobe, _ = _advance_block(fast, case, 20)
+        nf = max(20, int(0.3 * budget / max(fprobe, 1e-7)))
+        d, f, restarts = [], [], 0
         for _ in range(repeats):
-            d.append(_block(dense, nd)[0])
-            f.append(_block(fast, nf)[0])
-        out["n"].append(n)
-        out["dense_step_s"].append(float(np.median(d)))
-        out["fast_step_s"].append(float(np.median(f)))
-        out["dense_setup_s"].append(td)
-        out["fast_setup_s"].append(tf)
-        print(f"  n = {n:4d}: dense {1e3 * np.median(d):9.2f} ms   fast {1e3 * np.median(f):7.3f} ms", flush=True)
-    ns = np.array(out["n"], dtype=float)
+            wd, r1 = _advance_block(dense, case, nd)
+            wf, r2 = _advance_block(fast, case, nf)
+            d.append(wd)
+            f.append(wf)
+            restarts += r1 + r2
+        d, f = np.array(d), np.array(f)
+        row = {
+            "n": int(n),
+            "size": int(size),
+            "dense_s": _median(d),
+            "fast_s": _median(f),
+            "ratio": _median(d / f),
+            "ratio_range": [float((d / f).min()), float((d / f).max())],
+            "dense_steps_per_block": nd,
+            "fast_steps_per_block": nf,
+            "dense_setup_s": td,
+            "fast_setup_s": tf,
+            "restarts": restarts,
+        }
+        out["rows"].append(row)
+        print(
+            f"  n = {n:4d}: dense {1e3 * row['dense_s']:9.3f} ms  fast {1e3 * row['fast_s']:8.4f} ms"
+            f"  ratio {row['ratio']:7.1f}x ({row['ratio_range'][0]:.0f}-{row['ratio_range'][1]:.0f})",
+            flush=True,
+        )
+    ns = np.array([r["n"] for r in out["rows"]], dtype=float)
+    sel = ns >= 240
     for eng in ("dense", "fast"):
-        t = np.array(out[f"{eng}_step_s"])
-        if 240 in out["n"] and 960 in out["n"]:
-            i, j = out["n"].index(240), out["n"].index(960)
-            out[f"{eng}_exponent_240_960"] = float(np.log(t[j] / t[i]) / np.log(ns[j] / ns[i]))
-        sel = ns >= 240
+        t = np.array([r[f"{eng}_s"] for r in out["rows"]])
         if sel.sum() >= 2:
-            out[f"{eng}_exponent_fit"] = float(np.polyfit(np.log(ns[sel]), np.log(t[sel]), 1)[0])
+            out[f"{eng}_exponent"] = float(np.polyfit(np.log(ns[sel]), np.log(t[sel]), 1)[0])
     return out
 
 
-# -- (c) vector env -----------------------------------------------------------------------
+def _print_engines(res: dict) -> None:
+    if res["case"] == "v1":
+        print("  (v1_config(n_panels=120 | 240) gives the regridded NACA 0012 with n = 102 | 190 panels)")
+    print(f"\n  {'n':>5} {'dense ms':>10} {'fast ms':>9} {'fast/s':>8} {'ratio':>7} {'range':>11} {'setup d/f s':>12}")
+    for r in res["rows"]:
+        rng = f"{r['ratio_range'][0]:.0f}-{r['ratio_range'][1]:.0f}"
+        print(
+            f"  {r['n']:5d} {1e3 * r['dense_s']:10.3f} {1e3 * r['fast_s']:9.4f} {1 / r['fast_s']:8.0f}"
+            f" {r['ratio']:7.1f} {rng:>11} {r['dense_setup_s']:5.2f}/{r['fast_setup_s']:<5.2f}"
+        )
+    if "dense_exponent" in res:
+        print(f"  cost ~ n^p over n >= 240: dense p = {res['dense_exponent']:.2f}, fast p = {res['fast_exponent']:.2f}")
 
 
-def _single_env_rate(steps: int) -> tuple[float, float]:
-    """Control steps per second (wall, CPU) of one AirfoilFlutterEnv (damping, random actions)."""
-    from flutter_env.envs import AirfoilFlutterEnv
+# -- (b) batched envs -------------------------------------------------------------------
 
-    env = AirfoilFlutterEnv()
-    env.reset(seed=0)
-    rng = np.random.default_rng(0)
-    env.step(rng.uniform(-1, 1, 1))
+
+VECTOR_CASES = (
+    ("v0", "AirfoilFlutter-v0", {}),
+    ("v1", "AirfoilFlutter-v1", {}),
+    ("v1_n240", "AirfoilFlutter-v1", {"n_panels": 240}),
+)
+
+
+def _kernel_run(venv):
+    """The compiled stepper's arrays inside a batched env (v0: the vector env's run; v1: its batch's)."""
+    u = venv.unwrapped
+    return u.batch.run if hasattr(u, "batch") else u._run
+
+
+def _vector_block(venv, rng, N: int, budget: float, min_steps: int = 2) -> tuple[float, float, int]:
+    """Env steps per wall second and per CPU second (all threads) over about ``budget`` s, and the episode ends."""
+    steps, ends = 0, 0
     t, c = time.perf_counter(), time.process_time()
-    for _ in range(steps):
-        env.step(rng.uniform(-1, 1, 1))
-    return steps / (time.perf_counter() - t), steps / (time.process_time() - c)
+    while True:
+        _, _, term, trunc, _ = venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+        ends += int(np.count_nonzero(term | trunc))
+        steps += 1
+        el = time.perf_counter() - t
+        if steps >= min_steps and el >= budget:
+            return N * steps / el, N * steps / max(time.process_time() - c, 1e-9), ends
 
 
-def bench_vector_env(quick: bool, sizes=(1, 8, 64, 256)) -> dict:
-    """(c) throughput of the batched vector env (gym.make_vec(..., "vector_entry_point"))
-    for N envs at n = 240 (AirfoilFlutter-v0 defaults: U∞ = 1, 10 substeps per control
-    step, random actions), against one single env measured in the same run (before and
-    after the vector runs; the median of the two)."""
+def _kernel_block(run, N: int, S: int, budget: float) -> float:
+    """Substeps/s of the compiled stepper alone: run.run(S, all active), as venv.step calls it."""
+    active = np.ones(N, dtype=bool)
+    done, calls = 0, 0
+    t = time.perf_counter()
+    while True:
+        run.run(S, active)
+        done += int(run.n_done.sum())
+        calls += 1
+        el = time.perf_counter() - t
+        if calls >= 2 and el >= budget:
+            return done / el
+
+
+def bench_vector(quick: bool, threads, sizes=(1, 16, 64, 256), cases=VECTOR_CASES) -> dict:
+    """(b) aggregate throughput of the batched envs, kernel threads alternating block by block."""
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401
+    from flutter_env import _numba
+
+    default_threads = _numba.get_threads()
+    threads = [t for t in threads if 1 <= t <= _numba._available_cpus()]
+    repeats = 2 if quick else 4
+    block = 1.0 if quick else 2.0
+    out = {"threads": threads, "default_threads": default_threads, "repeats": repeats, "cases": {}}
+    for name, env_id, kw in cases:
+        rows = []
+        out["cases"][name] = {"id": env_id, "kwargs": kw, "rows": rows}
+        for N in sizes:
+            t = time.perf_counter()
+            venv = gym.make_vec(
+                env_id, num_envs=N, vectorization_mode="vector_entry_point", max_episode_steps=None, **kw
+            )
+            venv.reset(seed=0)
+            setup = time.perf_counter() - t
+            e0 = venv.unwrapped.envs[0]
+            S, dt = int(e0.substeps), float(e0.config.dt)
+            n = int(e0.config.airfoil.nodes.size - 1)
+            period = float(e0.ref.period) if hasattr(e0, "ref") else None
+            rng = np.random.default_rng(0)
+            for _ in range(2):  # warm-up (first-call dispatch, the thread pool)
+                venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+            env_rate = {th: [] for th in threads}
+            env_cpu = {th: [] for th in threads}
+            ends = 0
+            for _ in range(repeats):
+                for th in threads:
+                    _numba.set_threads(th)
+                    r, rc, e = _vector_block(venv, rng, N, block)
+                    env_rate[th].append(r)
+                    env_cpu[th].append(rc)
+                    ends += e
+            run = _kernel_run(venv)
+            kern = {th: [] for th in threads}
+            for _ in range(repeats):
+                for th in threads:
+                    _numba.set_threads(th)
+                    kern[th].append(_kernel_block(run, N, S, 0.5 * block))
+            _numba.set_threads(default_threads)
+            venv.close()
+            row = {"num_envs": N, "n": n, "substeps": S, "dt": dt, "setup_s": setup, "episode_ends": ends}
+            if period is not None:
+                row["period"] = period
+            for th in threads:
+                es = _median(env_rate[th])
+                row[f"t{th}"] = {
+                    "env_steps_per_s": es,
+                    "substeps_per_s": S * es,
+                    "substeps_per_cpu_s": S * _median(env_cpu[th]),
+                    "kernel_substeps_per_s": _median(kern[th]),
+                }
+                if period is not None:
+                    row[f"t{th}"]["periods_per_s"] = S * es * dt / period
+            rows.append(row)
+            best = max(row[f"t{th}"]["substeps_per_s"] for th in threads)
+            print(f"  {name} N = {N:3d}: best {best:8.0f} substeps/s (setup {setup:.1f} s)", flush=True)
+        for th in threads:
+            r1 = [r for r in rows if r["num_envs"] == 1]
+            rN = [r for r in rows if r["num_envs"] == max(sizes)]
+            if r1 and rN:
+                out["cases"][name][f"scaling_t{th}"] = (
+                    rN[0][f"t{th}"]["substeps_per_s"] / r1[0][f"t{th}"]["substeps_per_s"]
+                )
+    return out
+
+
+def _print_vector(b: dict) -> None:
+    ths = b["threads"]
+    print(f"  kernel threads {ths} alternating per block ({b['repeats']} blocks each); random actions")
+    for name, c in b["cases"].items():
+        rows = c["rows"]
+        if not rows:
+            continue
+        r0 = rows[0]
+        print(f"\n  {name}: {c['id']} {c['kwargs'] or ''} n = {r0['n']}, {r0['substeps']} substeps/env step")
+        hdr = f"  {'N':>4}"
+        for th in ths:
+            hdr += f" {f'substeps/s {th}t':>15} {f'per CPU s {th}t':>15} {f'kernel {th}t':>10}"
+        if "period" in r0:
+            hdr += f" {'periods/s':>10}"
+        hdr += f" {'setup s':>8} {'ends':>5}"
+        print(hdr)
+        for r in rows:
+            line = f"  {r['num_envs']:4d}"
+            for th in ths:
+                x = r[f"t{th}"]
+                line += (
+                    f" {x['substeps_per_s']:15.0f} {x['substeps_per_cpu_s']:15.0f} {x['kernel_substeps_per_s']:10.0f}"
+                )
+            if "period" in r:
+                line += f" {max(r[f't{th}']['periods_per_s'] for th in ths):10.2f}"
+            line += f" {r['setup_s']:8.1f} {r['episode_ends']:5d}"
+            print(line)
+        sc = ", ".join(f"{th} threads {c[f'scaling_t{th}']:.2f}x" for th in ths if f"scaling_t{th}" in c)
+        if "period" in r0:
+            print(f"  limit-cycle period {r0['period']:.2f} time units = {r0['period'] / r0['dt']:.0f} substeps")
+        print(f"  scaling N = 1 -> {rows[-1]['num_envs']} (aggregate substeps/s): {sc}")
+
+
+# -- (c) single env ---------------------------------------------------------------------
+
+
+def bench_single(quick: bool) -> dict:
+    """(c) env steps/s of one gym.make env, v0 and v1 alternating block by block."""
     import gymnasium as gym
 
     import flutter_env  # noqa: F401
 
-    single_steps = 20 if quick else 60
-    before = _single_env_rate(single_steps)
-    out = {"n": 240, "substeps": 10, "rows": []}
-    for N in sizes:
-        t = time.perf_counter()
-        venv = gym.make_vec(
-            "AirfoilFlutter-v0", num_envs=N, vectorization_mode="vector_entry_point", max_episode_steps=None
-        )
-        venv.reset(seed=0)
-        setup = time.perf_counter() - t
-        solves0 = sum(e.model.engine.stats.evaluations for e in venv.unwrapped.envs)
-        rng = np.random.default_rng(0)
-        venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))  # warm-up
-        budget = (4.0 if quick else 12.0) * max(1.0, N / 64)  # seconds of stepping
-        steps, t, cpu = 0, time.perf_counter(), time.process_time()
-        while True:
-            venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
-            steps += 1
-            el = time.perf_counter() - t
-            if el >= budget or steps >= 400:
-                break
-        env_steps = N * steps / el
-        env_steps_cpu = N * steps / (time.process_time() - cpu)
-        fallbacks = sum(e.model.engine.stats.evaluations for e in venv.unwrapped.envs) - solves0
-        out["rows"].append(
-            {
-                "num_envs": N,
-                "env_steps_per_s": env_steps,
-                "substeps_per_s": 10 * env_steps,
-                "env_steps_per_cpu_s": env_steps_cpu,
-                "vector_steps": steps,
-                "setup_s": setup,
-                "fallback_solves": int(fallbacks),
-            }
-        )
-        venv.close()
-    after = _single_env_rate(single_steps)
-    out["single_env_steps_per_s"] = float(np.median([before[0], after[0]]))
-    out["single_env_steps_per_cpu_s"] = float(np.median([before[1], after[1]]))
-    out["single_env_range"] = [before[0], after[0]]
+    envs = {"v0": gym.make("AirfoilFlutter-v0"), "v1": gym.make("AirfoilFlutter-v1")}
+    rng = np.random.default_rng(0)
+    for env in envs.values():
+        env.reset(seed=0)
+        for _ in range(3):
+            env.step(env.action_space.sample())
+    repeats = 3 if quick else 6
+    block = 1.0 if quick else 2.0
+    rates = {k: [] for k in envs}
+    cpu = {k: [] for k in envs}
+    for _ in range(repeats):
+        for name, env in envs.items():
+            steps = 0
+            t, c = time.perf_counter(), time.process_time()
+            while True:
+                _, _, term, trunc, _ = env.step(rng.uniform(-1, 1, 1).astype(np.float32))
+                if term or trunc:
+                    env.reset()
+                steps += 1
+                el = time.perf_counter() - t
+                if el >= block:
+                    break
+            rates[name].append(steps / el)
+            cpu[name].append(steps / max(time.process_time() - c, 1e-9))
+    out = {}
+    for name, env in envs.items():
+        S = int(env.unwrapped.substeps)
+        out[name] = {
+            "env_steps_per_s": _median(rates[name]),
+            "substeps": S,
+            "range": [min(rates[name]), max(rates[name])],
+            "env_steps_per_cpu_s": _median(cpu[name]),
+        }
+        out[name]["substeps_per_s"] = S * out[name]["env_steps_per_s"]
+        env.close()
     return out
 
 
-def _print_vector(c: dict) -> None:
-    if "skipped" in c:
-        print("  " + c["skipped"])
+# -- (d) PPO ----------------------------------------------------------------------------
+
+
+def _ppo_settings() -> tuple[dict, dict, dict]:
+    from agents.train import load_hyperparams
+
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "agents", "hyperparams", "ppo.yml")
+    hp = load_hyperparams(path, "AirfoilFlutter-v0")
+    norm = hp.pop("normalize", None) or {}
+    pk = hp.pop("policy_kwargs", None) or {}
+    if isinstance(pk, str):
+        pk = eval(pk, {"dict": dict})  # rl-zoo3 writes policy_kwargs as a Python expression
+    for key in ("n_timesteps", "policy", "env_kwargs", "callback", "n_envs"):
+        hp.pop(key, None)
+    return hp, norm, pk
+
+
+def bench_ppo(quick: bool, ids=("AirfoilFlutter-v0", "AirfoilFlutter-v1"), n_envs: int = 16) -> dict:
+    """(d) SB3 PPO env steps/s on the batched SB3 VecEnv (16 envs), VecNormalize as in training."""
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.vec_env import VecEnvWrapper, VecMonitor, VecNormalize
+
+    from flutter_env.envs import make_sb3_vec_env
+
+    class Timed(VecEnvWrapper):
+        def __init__(self, venv):
+            super().__init__(venv)
+            self.seconds = 0.0
+
+        def reset(self):
+            return self.venv.reset()
+
+        def step_async(self, actions):
+            self._t = time.perf_counter()
+            self.venv.step_async(actions)
+
+        def step_wait(self):
+            out = self.venv.step_wait()
+            self.seconds += time.perf_counter() - self._t
+            return out
+
+    hp, norm, pk = _ppo_settings()
+    rollout = n_envs * int(hp.get("n_steps", 2048))
+    rollouts = 1 if quick else 2
+    out = {"n_envs": n_envs, "hyperparameters": hp, "torch_threads": torch.get_num_threads(), "ids": {}}
+    for env_id in ids:
+        timed = Timed(VecMonitor(make_sb3_vec_env(env_id, n_envs=n_envs, seed=0)))
+        venv = VecNormalize(timed, gamma=hp.get("gamma", 0.99), **norm)
+        model = PPO("MlpPolicy", venv, seed=0, verbose=0, device="cpu", policy_kwargs=pk, **hp)
+        total = rollouts * rollout
+        timed.seconds = 0.0
+        t, c = time.perf_counter(), time.process_time()
+        model.learn(total_timesteps=total, progress_bar=False)
+        wall = time.perf_counter() - t
+        cpu = time.process_time() - c
+        rate = model.num_timesteps / wall
+        out["ids"][env_id] = {
+            "timesteps": int(model.num_timesteps),
+            "wall_s": wall,
+            "env_steps_per_s": rate,
+            "cpu_s": cpu,
+            "env_steps_per_cpu_s": model.num_timesteps / cpu,
+            "env_share": timed.seconds / wall,
+            "env_only_steps_per_s": model.num_timesteps / timed.seconds,
+            "time_163840_s": 163840 / rate,
+        }
+        venv.close()
+        print(f"  {env_id}: {rate:.0f} env steps/s -> 163,840 steps in {163840 / rate / 60:.1f} min", flush=True)
+    return out
+
+
+# -- (e) compile time -------------------------------------------------------------------
+
+_COMPILE_CHILD = r"""
+import json, os, resource, sys, time, warnings
+warnings.filterwarnings("ignore")
+def cpu():
+    r = resource.getrusage(resource.RUSAGE_SELF)
+    return r.ru_utime + r.ru_stime
+stages = []
+def stage(name, fn):
+    w, c = time.perf_counter(), cpu()
+    fn()
+    stages.append({"stage": name, "wall_s": time.perf_counter() - w, "cpu_s": cpu() - c})
+def imports():
+    global np, gym, FlutterConfig, FlutterModel, Airfoil
+    import numpy as np, gymnasium as gym
+    import flutter_env
+    from flutter_env.fsi import FlutterConfig, FlutterModel
+    from flutter_env.geometry import Airfoil
+    import flutter_env.envs
+def model(aero):
+    m = FlutterModel(FlutterConfig(airfoil=Airfoil.paper_default(points_per_interval=15), aero=aero))
+    m.reset(perturbation=1e-3); m.advance(3)
+def single(env_id):
+    e = gym.make(env_id); e.reset(seed=0); e.step(e.action_space.sample())
+def vector(env_id):
+    v = gym.make_vec(env_id, num_envs=2, vectorization_mode="vector_entry_point")
+    v.reset(seed=0); v.step(v.action_space.sample())
+t0 = time.perf_counter()
+from numba.core import event
+with event.install_recorder("numba:compile") as rec:
+    stage("import", imports)
+    for name, fn, arg in [("qs_model", model, "quasi_steady"), ("v0_env", single, "AirfoilFlutter-v0"),
+                          ("v0_vector", vector, "AirfoilFlutter-v0"), ("unsteady_model", model, "unsteady"),
+                          ("v1_env", single, "AirfoilFlutter-v1"), ("v1_vector", vector, "AirfoilFlutter-v1")]:
+        stage(name, lambda: fn(arg))
+# compile time per function, exclusive of the callees it compiled (numba's compile events)
+own, stack = {}, []
+for ts, ev in rec.buffer:
+    d = ev.data["dispatcher"]
+    f = d.py_func
+    key = f.__module__ + ":" + f.__qualname__
+    if ev.status == event.EventStatus.START:
+        stack.append([key, ts, 0.0])
+    else:
+        k, t_start, inner = stack.pop()
+        total = ts - t_start
+        own[k] = own.get(k, 0.0) + total - inner
+        if stack:
+            stack[-1][2] += total
+print(json.dumps({"stages": stages, "total_wall_s": time.perf_counter() - t0, "total_cpu_s": cpu(),
+                  "functions": sorted(own.items(), key=lambda kv: -kv[1])}))
+"""
+
+COMPILE_STAGES = {
+    "import": "import flutter_env, .fsi, .envs (numba itself, kernel modules' import-time work)",
+    "qs_model": "quasi-steady FlutterModel.advance (fast engine + compiled stepper)",
+    "v0_env": "gym.make('AirfoilFlutter-v0') reset + step",
+    "v0_vector": "gym.make_vec v0 (N = 2) reset + step (batched path)",
+    "unsteady_model": "unsteady FlutterModel.advance (unsteady compiled path)",
+    "v1_env": "gym.make('AirfoilFlutter-v1') reset + step (includes its reference cycle)",
+    "v1_vector": "gym.make_vec v1 (N = 2) reset + step",
+}
+
+
+def bench_compile() -> dict:
+    """(e) first-import compile time with an empty NUMBA_CACHE_DIR, then the same on the warm cache."""
+    out = {}
+    with tempfile.TemporaryDirectory(prefix="flutter-numba-") as cache:
+        env = dict(os.environ, NUMBA_CACHE_DIR=cache, PYTHONWARNINGS="ignore")
+        for label in ("cold", "warm"):
+            t = time.perf_counter()
+            p = subprocess.run(
+                [sys.executable, "-c", _COMPILE_CHILD], env=env, capture_output=True, text=True, timeout=1800
+            )
+            wall = time.perf_counter() - t
+            if p.returncode != 0:
+                out[label] = {"error": p.stderr[-2000:]}
+                print(f"  {label}: failed\n{p.stderr[-2000:]}")
+                continue
+            res = json.loads(p.stdout.strip().splitlines()[-1])
+            res["process_wall_s"] = wall
+            out[label] = res
+            print(f"  {label} cache: {res['total_wall_s']:.1f} s wall, {res['total_cpu_s']:.1f} s CPU", flush=True)
+        out["cache_files"] = sum(len(f) for _, _, f in os.walk(cache))
+    return out
+
+
+def _print_compile(e: dict) -> None:
+    if "stages" not in e.get("cold", {}) or "stages" not in e.get("warm", {}):
         return
-    s = c["single_env_steps_per_s"]
-    sc = c["single_env_steps_per_cpu_s"]
-    lo, hi = c["single_env_range"]
-    print(f"  n = {c['n']}, {c['substeps']} substeps per env step, AirfoilFlutter-v0 defaults, random actions")
-    print(
-        f"  single AirfoilFlutterEnv: {s:.1f} env steps/s = {10 * s:.0f} substeps/s wall"
-        f" (before/after: {lo:.1f}/{hi:.1f}); {10 * sc:.0f} substeps per CPU second"
-    )
-    print(
-        f"\n  {'N':>5} {'substeps/s':>11} {'env steps/s':>12} {'x single':>9}"
-        f" {'substeps/CPU s':>15} {'x single (CPU)':>15} {'setup s':>8} {'fallbacks':>10}"
-    )
-    for r in c["rows"]:
+    print(f"\n  {'stage':<15} {'cold wall':>10} {'cold CPU':>9} {'warm wall':>10} {'compile':>8}  what")
+    for c, w in zip(e["cold"]["stages"], e["warm"]["stages"], strict=True):
         print(
-            f"  {r['num_envs']:5d} {r['substeps_per_s']:11.0f} {r['env_steps_per_s']:12.1f}"
-            f" {r['env_steps_per_s'] / s:9.2f} {10 * r['env_steps_per_cpu_s']:15.0f}"
-            f" {r['env_steps_per_cpu_s'] / sc:15.2f} {r['setup_s']:8.1f} {r['fallback_solves']:10d}"
+            f"  {c['stage']:<15} {c['wall_s']:10.2f} {c['cpu_s']:9.2f} {w['wall_s']:10.2f}"
+            f" {c['wall_s'] - w['wall_s']:8.2f}  {COMPILE_STAGES[c['stage']]}"
         )
+    funcs = e["cold"].get("functions", [])
+    if funcs:
+        tot = sum(t for _, t in funcs)
+        by_mod = {}
+        for name, t in funcs:
+            mod = name.split(":", 1)[0]
+            by_mod[mod] = by_mod.get(mod, 0.0) + t
+        print(f"\n  numba compile events (wall, exclusive of callees): {tot:.1f} s, {len(funcs)} functions; by module:")
+        for mod, t in sorted(by_mod.items(), key=lambda kv: -kv[1])[:8]:
+            print(f"    {t:7.2f} s  {mod}")
+        print("  slowest functions:")
+        for name, t in funcs[:10]:
+            print(f"    {t:7.2f} s  {name}")
+    cw, ww = e["cold"]["total_wall_s"], e["warm"]["total_wall_s"]
+    print(f"  {'total':<15} {cw:10.2f} {e['cold']['total_cpu_s']:9.2f} {ww:10.2f} {cw - ww:8.2f}")
+    print(f"  (cache files written: {e['cache_files']})")
 
 
-# -- (d) AeroSandbox ------------------------------------------------------------------------
+# -- (f) the wake models ---------------------------------------------------------------
+
+WAKE_CASES = (
+    ("body, far wake (env default)", "fast", {}),
+    ("body, far wake (env default)", "dense", {}),
+    ("body, 8000 slots", "fast", {"wake_slots": 8000, "far_wake": "none"}),
+    ("body, 8000 slots", "dense", {"wake_slots": 8000, "far_wake": "none"}),
+    ("inertial", "dense", {"wake": "inertial"}),
+    ("free", "dense", {"wake": "free"}),
+)
 
 
-def bench_aerosandbox(quick: bool, n: int = 240) -> dict:
-    """(d) AeroSandbox's inviscid solve at the same n (skipped when not importable)."""
-    try:
-        import aerosandbox as asb
-    except Exception as exc:  # noqa: BLE001
-        return {"skipped": f"AeroSandbox is not importable ({type(exc).__name__}); not installed on purpose"}
-    z = Airfoil.paper_default(points_per_interval=n // 8).nodes[::-1]  # counter-clockwise for asb
-    coords = np.column_stack([z.real, z.imag])
-    try:
-        af = asb.Airfoil(name="paper default", coordinates=coords)
-        op = asb.OperatingPoint(velocity=1.0, alpha=0.0)
-        asb.AirfoilInviscid(airfoil=af, op_point=op)  # warm up
-        reps = 3 if quick else 10
+def bench_wakes(quick: bool) -> dict:
+    """(f) seconds per substep of each wake model at n = 240 after an episode (quick: 1/8 of one)."""
+    from flutter_env.envs import v1_config
+
+    episode = 1000 if quick else 8000  # substeps of Δt = 0.1
+    rows = []
+    qs, _ = _new_model("quasi_steady", 30, "fast")
+    qs.advance(50)
+    qs_cost = _median([_advance_block(qs, "quasi_steady", 200)[0] for _ in range(3)])
+    for label, solver, kw in WAKE_CASES:
+        cfg = v1_config(n_panels=240, solver=solver, **kw)
+        model = FlutterModel(cfg)
+        _start(model, "v1")
+        lagrangian = cfg.wake != "body"
         t = time.perf_counter()
-        for _ in range(reps):
-            res = asb.AirfoilInviscid(airfoil=af, op_point=op)
-        return {"n": n, "solve_s": (time.perf_counter() - t) / reps, "Cl": float(np.asarray(res.Cl).ravel()[0])}
-    except Exception as exc:  # noqa: BLE001
-        return {"skipped": f"AeroSandbox found but its inviscid solve failed ({type(exc).__name__}: {exc})"}
+        if lagrangian:  # the wake's length, and its cost, grow over the episode
+            res = model.advance(episode)
+            if res.status != "ok":
+                raise RuntimeError(f"(f) {label}: the episode stopped: {res.message}")
+        else:
+            model.advance(20)
+        pre = time.perf_counter() - t
+        k = 20 if (solver == "dense" and "wake_slots" in kw) else (50 if solver == "dense" else 2000)
+        cost = _median([_advance_block(model, "v1", k)[0] for _ in range(3)])
+        flow = getattr(model, "flow", None)
+        n_w = int(flow.state.wake_G.size) if flow is not None and hasattr(flow, "state") else cfg.wake_slots
+        n = int(model.base_nodes.size - 1)
+        rows.append(
+            {"wake": label, "solver": solver, "s_per_substep": cost, "wake_elements": n_w, "n": n, "prerun_s": pre}
+        )
+        print(
+            f"  {label:<30} {solver:<5} {1e3 * cost:9.3f} ms/substep  (n = {n}, wake elements {n_w};"
+            f" {cost / qs_cost:7.1f}x the quasi-steady fast engine)",
+            flush=True,
+        )
+    print(f"  quasi-steady fast engine, paper model n = 240: {1e3 * qs_cost:.3f} ms/substep")
+    return {"episode_substeps": episode, "quasi_steady_fast_s_per_substep": qs_cost, "rows": rows}
 
 
-def profile_steps(steps: int = 30) -> None:
+# -- profile ----------------------------------------------------------------------------
+
+
+def _kernel_us(config, N: int = 16, S: int = 20, repeats: int = 5) -> dict:
+    """Median µs per env-substep of the unsteady compiled kernel alone (UnsteadyRun.run, N envs, S substeps)."""
+    from flutter_env.fsi import unsteady_fast as uf
+
+    model = FlutterModel(config)
+    _start(model, "v1" if config.structure == "typical_section" else "unsteady")
+    run = uf.UnsteadyRun(model, N)
+    for e in range(N):
+        run.load(e, model)
+    active = np.ones(N, dtype=bool)
+    run.run(S, active)
+    ts = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        run.run(S, active)
+        ts.append((time.perf_counter() - t) / int(max(run.n_done.sum(), 1)))
+    st = run.engine.st
+    return {
+        "us_per_env_substep": 1e6 * _median(ts),
+        "n": int(model.base_nodes.size - 1),
+        "rank": int(st.R.size + st.C.size),  # |R| (panel rows + the Kutta row) + |C|
+        "moved_nodes": int(st.M.size),
+        "wake_slots": int(run.G.shape[1]),
+        "refinements": float(run.stats[:, 2].sum()),
+        "fallbacks": int(np.count_nonzero(run.status != uf.STATUS_OK)),
+    }
+
+
+def profile_v1(quick: bool, N: int = 64) -> dict:
+    """Where a v1 substep's time goes: cProfile of the batched env step (the Python
+    share against the compiled call), then the compiled kernel alone under variations
+    of the configuration (wake slots, far wake, n, the segment's rank)."""
     import cProfile
+    import io
     import pstats
 
-    for solver, k in (("dense", 5), ("fast", steps * 10)):
-        model = FlutterModel(_config(30, solver))
-        model.step()
-        pr = cProfile.Profile()
-        pr.enable()
-        for _ in range(k):
-            model.step()
-        pr.disable()
-        print(f"\n-- cProfile, {k} steps of the {solver} engine (n = 240), by own time --")
-        pstats.Stats(pr).sort_stats("tottime").print_stats(8)
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401
+    from flutter_env.envs import v1_config
+
+    steps = 5 if quick else 15
+    venv = gym.make_vec(
+        "AirfoilFlutter-v1", num_envs=N, vectorization_mode="vector_entry_point", max_episode_steps=None
+    )
+    venv.reset(seed=0)
+    rng = np.random.default_rng(0)
+    venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+    pr = cProfile.Profile()
+    pr.enable()
+    for _ in range(steps):
+        venv.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+    pr.disable()
+    venv.close()
+    s = io.StringIO()
+    st = pstats.Stats(pr, stream=s)
+    st.sort_stats("tottime").print_stats(10)
+    total = st.total_tt
+    runb = sum(v[3] for k, v in st.stats.items() if k[2] == "run_blocks")
+    print(f"\n-- cProfile: {steps} steps of the v1 vector env, N = {N} (by own time) --")
+    print("\n".join(line for line in s.getvalue().splitlines() if line.strip())[-2500:])
+    print(
+        f"  the compiled stepper call (run_blocks, cumulative) {runb:.2f} s of {total:.2f} s"
+        f" = {100 * runb / total:.0f} % of the env step"
+    )
+    variants = [
+        ("v1 default (n_panels 120)", v1_config()),
+        ("v1, wake_slots = 10", v1_config(wake_slots=10)),
+        ("v1, wake_slots = 80", v1_config(wake_slots=80)),
+        ("v1, far_wake = none", v1_config(far_wake="none")),
+        ("v1, n_panels 240", v1_config(n_panels=240)),
+        ("paper segment, P = 15", _paper_config(15, "fast", "unsteady")),
+        ("paper segment, P = 30", _paper_config(30, "fast", "unsteady")),
+    ]
+    rows = []
+    print("\n-- the unsteady compiled kernel alone (UnsteadyRun.run, N = 16, 20 substeps per call) --")
+    print(f"  {'configuration':<28} {'us/env-substep':>14} {'n':>4} {'rank':>5} {'moved nodes':>11} {'slots':>6}")
+    for label, cfg in variants:
+        r = _kernel_us(cfg, repeats=3 if quick else 7)
+        r["label"] = label
+        rows.append(r)
+        print(
+            f"  {label:<28} {r['us_per_env_substep']:14.1f} {r['n']:4d} {r['rank']:5d}"
+            f" {r['moved_nodes']:11d} {r['wake_slots']:6d}",
+            flush=True,
+        )
+    return {"N": N, "steps": steps, "total_s": total, "run_blocks_cum_s": runb, "kernel_variants": rows}
 
 
 def _machine() -> dict:
-    return {
+    import numba
+
+    m = {
         "python": platform.python_version(),
         "numpy": np.__version__,
+        "numba": numba.__version__,
         "platform": platform.platform(),
         "cpus": os.cpu_count(),
         "processor": platform.processor() or platform.machine(),
         "blas_threads": os.environ.get("OPENBLAS_NUM_THREADS", "library default"),
     }
+    try:
+        with open("/proc/cpuinfo") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    m["cpu_model"] = line.split(":", 1)[1].strip()
+                    break
+        m["load_average"] = list(os.getloadavg())
+    except OSError:
+        pass
+    return m
+
+
+def _target(ok: bool) -> str:
+    return "met" if ok else "NOT met"
 
 
 def main(args) -> dict:
+    warnings.filterwarnings("ignore", category=DeprecationWarning)
+    warnings.filterwarnings("ignore", message="Mean of empty slice")
     t0 = time.perf_counter()
-    res = {"machine": _machine(), "quick": bool(args.quick)}
+    res = {"machine": _machine(), "quick": bool(args.quick), "command": " ".join(sys.argv)}
     m = res["machine"]
-    print(f"machine: {m['cpus']} CPUs, {m['platform']}, BLAS threads {m['blas_threads']}")
+    print(
+        f"machine: {m['cpus']} CPUs ({m.get('cpu_model', m['processor'])}), {m['platform']}, python {m['python']},"
+        f" numpy {m['numpy']}, numba {m['numba']}, BLAS threads {m['blas_threads']},"
+        f" load {m.get('load_average', '?')}"
+    )
     sections = set(args.sections)
+    sizes = [int(s) for s in args.sizes.split(",")]
+
+    def save():  # after every section: a later failure keeps what was measured
+        if args.json:
+            with open(args.json, "w") as fh:
+                json.dump(res, fh, indent=2)
+
     if "a" in sections:
-        print("\n(a) substeps per second at n = 240 (FlutterModel.step, U∞ = 1)")
-        for lift in (True, False):
-            a = bench_ratio(args.quick, compute_lift=lift)
-            res["ratio" if lift else "ratio_no_lift"] = a
-            print("  with the lift history (φ at every node):" if lift else "  without it (compute_lift=False):")
-            print(f"    dense {a['dense_steps_per_s']:8.1f} steps/s  ({1e3 * a['dense_step_s']:.2f} ms)")
-            print(f"    fast  {a['fast_steps_per_s']:8.1f} steps/s  ({1e3 * a['fast_step_s']:.3f} ms)")
-            print(
-                f"    fast / dense = {a['ratio']:.1f}x (wall; per-block range {a['ratio_range'][0]:.1f}-"
-                f"{a['ratio_range'][1]:.1f}), {a['ratio_cpu']:.1f}x (CPU time)"
-            )
+        res["engines"] = {}
+        for case, label in (("quasi_steady", "quasi-steady"), ("unsteady", "unsteady (paper segment)")):
+            print(f"\n(a) {label}: dense vs fast per substep (model.advance, paper default airfoil, U∞ = 1)")
+            res["engines"][case] = bench_engines(case, sizes, args.quick)
+            _print_engines(res["engines"][case])
+        print("\n(a) unsteady, the v1 configuration (v1_config(n_panels=n)): dense vs fast per substep")
+        res["engines"]["v1"] = bench_engines("v1", [120, 240], args.quick)
+        _print_engines(res["engines"]["v1"])
+        save()
     if "b" in sections:
-        print("\n(b) cost per substep against n")
-        sizes = [int(s) for s in args.sizes.split(",")]
-        b = bench_scaling(args.quick, sizes)
-        res["scaling"] = b
-        print(f"\n  {'n':>5} {'dense ms':>10} {'fast ms':>9} {'ratio':>7} {'setup dense s':>14} {'setup fast s':>13}")
-        for i, n in enumerate(b["n"]):
-            d, f = b["dense_step_s"][i], b["fast_step_s"][i]
-            sd, sf = b["dense_setup_s"][i], b["fast_setup_s"][i]
-            print(f"  {n:5d} {1e3 * d:10.2f} {1e3 * f:9.3f} {d / f:7.1f} {sd:14.3f} {sf:13.3f}")
-        for eng in ("dense", "fast"):
-            if f"{eng}_exponent_240_960" in b:
-                print(
-                    f"  {eng}: cost ~ n^{b[f'{eng}_exponent_240_960']:.2f} between n = 240 and 960"
-                    f" (least squares over n >= 240: n^{b[f'{eng}_exponent_fit']:.2f})"
-                )
+        print("\n(b) batched envs: aggregate substeps per second")
+        threads = [int(t) for t in args.kernel_threads.split(",")]
+        res["vector"] = bench_vector(args.quick, threads)
+        _print_vector(res["vector"])
+        save()
     if "c" in sections:
-        print("\n(c) vector-env throughput")
-        c = bench_vector_env(args.quick)
-        res["vector_env"] = c
-        _print_vector(c)
+        print("\n(c) one gym.make env")
+        res["single"] = bench_single(args.quick)
+        for name, r in res["single"].items():
+            print(
+                f"  {name}: {r['env_steps_per_s']:.1f} env steps/s ({r['range'][0]:.0f}-{r['range'][1]:.0f})"
+                f" = {r['substeps_per_s']:.0f} substeps/s ({r['substeps']} per env step);"
+                f" {r['env_steps_per_cpu_s']:.1f} env steps per CPU second"
+            )
+        save()
     if "d" in sections:
-        print("\n(d) AeroSandbox inviscid solve")
-        d = bench_aerosandbox(args.quick)
-        res["aerosandbox"] = d
-        print("  " + (d["skipped"] if "skipped" in d else f"n = {d['n']}: {1e3 * d['solve_s']:.1f} ms per solve"))
+        print("\n(d) SB3 PPO training (16 batched envs, VecNormalize, ppo.yml's v0 settings)")
+        res["ppo"] = bench_ppo(args.quick)
+        for env_id, r in res["ppo"]["ids"].items():
+            print(
+                f"  {env_id}: {r['timesteps']} steps in {r['wall_s']:.1f} s = {r['env_steps_per_s']:.0f} env steps/s;"
+                f" {r['env_steps_per_cpu_s']:.0f} per CPU second;"
+                f" env {100 * r['env_share']:.0f} % of the wall time ({r['env_only_steps_per_s']:.0f} steps/s alone);"
+                f" 163,840 steps -> {r['time_163840_s'] / 60:.1f} min"
+            )
+        save()
+    if "e" in sections:
+        print("\n(e) compile time (fresh NUMBA_CACHE_DIR, then the same stages on the warm cache)")
+        res["compile"] = bench_compile()
+        _print_compile(res["compile"])
+        save()
+    if "f" in sections:
+        print("\n(f) wake models, an episode-long wake (v1 section at n_panels = 240, dt = 0.1)")
+        res["wakes"] = bench_wakes(args.quick)
+        save()
+    if args.profile:
+        res["profile_v1"] = profile_v1(args.quick)
+        save()
+    # -- the targets
+    print("\ntargets:")
+    eng = res.get("engines", {})
+    for case, goal in (("quasi_steady", 100.0), ("unsteady", 50.0), ("v1", 50.0)):
+        rows = [r for r in eng.get(case, {}).get("rows", []) if (r["size"] if case == "v1" else r["n"]) == 240]
+        if rows:
+            ratio = rows[0]["ratio"]
+            print(f"  {case}: fast/dense at n = 240 {ratio:.1f}x >= {goal:.0f}x: {_target(ratio >= goal)}")
+    for name, c in res.get("vector", {}).get("cases", {}).items():
+        r = [x for x in c["rows"] if x["num_envs"] == 256]
+        if r:
+            best = max(r[0][f"t{th}"]["substeps_per_s"] for th in res["vector"]["threads"])
+            print(f"  {name}: {best:.0f} substeps/s at N = 256 >= 50,000: {_target(best >= 5e4)}")
+    for env_id, r in res.get("ppo", {}).get("ids", {}).items():
+        t = r["time_163840_s"]
+        print(f"  PPO {env_id}: 163,840 steps in {t / 60:.1f} min <= 5 min: {_target(t <= 300)}")
+    cold = res.get("compile", {}).get("cold", {})
+    if "stages" in cold:
+        warm = res["compile"]["warm"]["total_wall_s"]
+        c = cold["total_wall_s"] - warm
+        print(f"  compile: {c:.1f} s (cold {cold['total_wall_s']:.1f} s - warm {warm:.1f} s) < 15 s: {_target(c < 15)}")
     res["total_s"] = time.perf_counter() - t0
     print(f"\ntotal {res['total_s']:.0f} s")
-    if args.profile:
-        profile_steps()
     if args.json:
         with open(args.json, "w") as fh:
             json.dump(res, fh, indent=2)
