@@ -327,3 +327,34 @@ def test_sb3_adapter_ppo():
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, seed=0, device="cpu")
     model.learn(256)
     assert model.num_timesteps >= 256
+
+
+@pytest.mark.parametrize("env_id", ["AirfoilFlutter-v0", "AirfoilFlutterForcing-v1"])
+def test_kernel_threads_do_not_change_the_numbers(env_id):
+    """The batched kernels split the envs into blocks of 16 over a thread pool: one thread and
+    two give the same observations and rewards, bit for bit (each env's arithmetic is the same).
+    34 envs are three blocks, so two threads do split them."""
+    from flutter_env import _numba
+    from flutter_env.fsi.stepper import BLOCK
+
+    assert 34 > 2 * BLOCK
+    if _numba._available_cpus() < 2:
+        pytest.skip("needs 2 CPUs and NUMBA_NUM_THREADS >= 2")
+    before = _numba.get_threads()
+    runs = []
+    try:
+        for threads in (1, 2):
+            _numba.set_threads(threads)
+            venv = gym.make_vec(env_id, num_envs=34, vectorization_mode="vector_entry_point")
+            obs, _ = venv.reset(seed=3)
+            rng = np.random.default_rng(0)
+            out = [obs]
+            for _ in range(3):
+                obs, rew, *_ = venv.step(rng.uniform(-1, 1, (34, 1)).astype(np.float32))
+                out += [obs, rew]
+            venv.close()
+            runs.append(out)
+    finally:
+        _numba.set_threads(before)
+    for a, b in zip(*runs, strict=True):
+        np.testing.assert_array_equal(a, b)
