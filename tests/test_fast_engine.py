@@ -34,8 +34,9 @@ from flutter_env.aero.panel import (
     right_hand_side,
 )
 from flutter_env.fsi import FlutterConfig, FlutterModel
-from flutter_env.fsi.engines import DenseEngine, make_engine
+from flutter_env.fsi.engines import DenseEngine
 from flutter_env.fsi.fast import FastEngine
+from flutter_env.fsi.model import make_engine
 from flutter_env.geometry import Airfoil
 
 from rounding import EPS, assert_within, potential_summand_size, solve_bound

@@ -18,6 +18,7 @@ import scipy.linalg
 
 from .._checks import real_number
 from ..geometry import validate_nodes
+from .contour import FlowError, points_inside
 from .kernels import (
     GAUGES,
     TWO_PI,
@@ -36,10 +37,6 @@ __all__ = [
     "outward_node_normals",
     "points_inside",
 ]
-
-
-class FlowError(ValueError):
-    """Bad input to a flow solution or evaluation (e.g. a point inside the airfoil)."""
 
 
 def _check_scalar(name: str, value, *, positive: bool = False, nonnegative: bool = False) -> float:
@@ -105,29 +102,6 @@ def right_hand_side(nodes: np.ndarray, U_inf: float, alpha: float) -> np.ndarray
     rhs[:-1] = -(e * (U_inf * np.exp(-1j * alpha))).imag
     rhs[-1] = 0.0
     return rhs
-
-
-def points_inside(z: np.ndarray, nodes: np.ndarray, tol: float = 1e-10) -> np.ndarray:
-    """True for points strictly inside the contour (even-odd rule, vectorised).
-
-    Points within ``tol``·chord of the contour count as outside (on it).
-    """
-    z = np.asarray(z, dtype=complex).ravel()
-    a = nodes[:-1][None, :]
-    b = nodes[1:][None, :]
-    zz = z[:, None]
-    cond = (a.imag > zz.imag) != (b.imag > zz.imag)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xcross = a.real + (zz.imag - a.imag) * (b.real - a.real) / (b.imag - a.imag)
-    crossings = np.sum(cond & (zz.real < xcross), axis=1)
-    inside = (crossings % 2) == 1
-    if inside.any():
-        scale = float(np.max(np.abs(nodes - nodes[0])))
-        d = b - a
-        t = np.clip(((zz - a) * np.conj(d)).real / (np.abs(d) ** 2), 0.0, 1.0)
-        dist = np.min(np.abs(zz - (a + t * d)), axis=1)
-        inside &= dist > tol * scale
-    return inside
 
 
 @dataclass(frozen=True, eq=False)

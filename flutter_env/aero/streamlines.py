@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .contour import FlowError, points_inside
+
 __all__ = ["Streamline", "streamline"]
 
 
@@ -57,8 +59,6 @@ def streamline(
     x_max : float, optional
         Stop once Re z exceeds this.
     """
-    from .panel import FlowError, points_inside
-
     z0 = complex(start)
     if not np.isfinite(z0):
         raise FlowError(f"streamline start {start!r} is not finite")

@@ -100,13 +100,5 @@ class DenseEngine:
         return FlowSample(gamma=gamma, phi_points=phi_points, phi_nodes=phi_nodes)
 
 
-def make_engine(config):
-    if config.solver == "dense":
-        return DenseEngine(config)
-    from .fast import FastEngine
-
-    return FastEngine(config)
-
-
 # Re-exported for engines that assemble parts of the system themselves.
-__all__ += ["make_engine", "nodal_from_panel"]
+__all__ += ["nodal_from_panel"]

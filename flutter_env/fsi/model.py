@@ -33,10 +33,16 @@ from ..aero.kernels import paper_constant
 from ..aero.panel import outward_node_normals
 from . import stepper
 from .config import FlutterConfig
-from .engines import make_engine, principal_value_speed
+from .engines import DenseEngine, principal_value_speed
 from .fast import FastEngine
 
 __all__ = ["FlutterModel", "Trajectory", "ModelState", "SimulationError"]
+
+
+def make_engine(config):
+    """The flow engine of ``config.solver``: the dense reference or the fast (compiled) one.
+    (Here, above both, so that neither engine module imports the other's user.)"""
+    return DenseEngine(config) if config.solver == "dense" else FastEngine(config)
 
 
 class SimulationError(RuntimeError):
