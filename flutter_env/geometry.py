@@ -486,7 +486,8 @@ class Airfoil:
     @classmethod
     def from_coordinates(cls, xy, name: str | None = None) -> Airfoil:
         """A user airfoil from an (N, 2) array, complex points, Selig ``.dat`` text,
-        or a Selig file (a path, ``pathlib.Path`` or an open file object).
+        or a Selig file (a ``pathlib.Path``, a one-line string naming an existing file,
+        or an open file object).
 
         The points may run either way round and may start at either surface's
         trailing edge (Selig files start at the upper TE). They are re-ordered
@@ -495,6 +496,8 @@ class Airfoil:
         end points by their midpoint.
         """
         label = name
+        if isinstance(xy, str) and "\n" not in xy.strip() and os.path.isfile(xy.strip()):
+            xy = Path(xy.strip())  # a one-line string that names a file is that file
         if isinstance(xy, os.PathLike):
             try:
                 xy = Path(xy).read_text()

@@ -218,6 +218,19 @@ def test_from_coordinates_array_and_selig_give_package_order():
     np.testing.assert_array_equal(c.nodes, ref.nodes)
 
 
+def test_from_coordinates_reads_a_file(tmp_path):
+    """A Selig file as a pathlib.Path, an open file, or a one-line string that names it."""
+    ref = Airfoil.naca4("2412", n_panels=160)
+    f = tmp_path / "naca2412.dat"
+    f.write_text(_selig_text(ref))
+    with open(f) as fh:
+        from_file = Airfoil.from_coordinates(fh)
+    for got in (Airfoil.from_coordinates(f), Airfoil.from_coordinates(str(f)), from_file):
+        np.testing.assert_array_equal(got.nodes, ref.nodes)
+    with pytest.raises(GeometryError, match="cannot read the coordinate file"):
+        Airfoil.from_coordinates(tmp_path / "missing.dat")
+
+
 def test_from_coordinates_closes_a_blunt_trailing_edge():
     ref = Airfoil.naca4("0012", n_panels=80)
     z = ref.nodes.copy()
