@@ -84,3 +84,20 @@ def test_section_feedback_acts_on_the_section_block(forcing_env):
     obs[-1] = 0.3  # α̇
     obs[:12] = 5.0  # the points' entries are ignored
     np.testing.assert_allclose(pol(obs), [-0.5], atol=1e-7)
+
+
+def test_lqr_says_why_it_cannot_be_designed(forcing_env, monkeypatch):
+    """No equilibrium to linearise about, and an actuator without authority (the flutter mode,
+    unstable at U/U_F = 1.1, unreachable): each a clear AgentError, not a gain matrix of NaNs."""
+    import agents.section_policies as sp
+    from flutter_env.fsi import SimulationError
+
+    def no_equilibrium(env):
+        raise SimulationError("the static equilibrium iteration did not converge")
+
+    monkeypatch.setattr(sp, "actuator_authority", no_equilibrium)
+    with pytest.raises(AgentError, match="no static equilibrium to linearise about"):
+        make_policy("lqr", forcing_env, seed=0)
+    monkeypatch.setattr(sp, "actuator_authority", lambda env: (0.0, 0.0))
+    with pytest.raises(AgentError, match="unstable mode the actuator cannot reach"):
+        make_policy("lqr", forcing_env, seed=0)
