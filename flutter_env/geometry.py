@@ -496,8 +496,11 @@ class Airfoil:
         end points by their midpoint.
         """
         label = name
-        if isinstance(xy, str) and "\n" not in xy.strip() and os.path.isfile(xy.strip()):
-            xy = Path(xy.strip())  # a one-line string that names a file is that file
+        if isinstance(xy, str) and "\n" not in xy.strip():
+            # one line cannot hold 4 coordinates: it names a file, or it is a mistake
+            if not os.path.isfile(xy.strip()):
+                raise GeometryError(f"{xy!r} is neither coordinate text (one line) nor an existing file")
+            xy = Path(xy.strip())
         if isinstance(xy, os.PathLike):
             try:
                 xy = Path(xy).read_text()

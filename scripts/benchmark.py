@@ -631,7 +631,10 @@ def bench_wakes(quick: bool) -> dict:
             model.advance(20)
         pre = time.perf_counter() - t
         k = 20 if (solver == "dense" and "wake_slots" in kw) else (50 if solver == "dense" else 2000)
-        cost = _median([_advance_block(model, "v1", k)[0] for _ in range(3)])
+        blocks = [_advance_block(model, "v1", k) for _ in range(3)]
+        if any(restarts for _, restarts in blocks):  # a restart empties the wake: the cost would be too low
+            raise RuntimeError(f"(f) {label}: a run failed during the timing blocks")
+        cost = _median([c for c, _ in blocks])
         flow = getattr(model, "flow", None)
         n_w = int(flow.state.wake_G.size) if flow is not None and hasattr(flow, "state") else cfg.wake_slots
         n = int(model.base_nodes.size - 1)

@@ -89,6 +89,24 @@ def _generalisation_cases(results: dict):
                 yield env_id, ur, spec
 
 
+def _cache_key(spec: str, episodes: int, kwargs: dict) -> dict:
+    """What a policy's cached episodes depend on: the spec, the episodes and env options,
+    the package version and, for a trained agent, its model file's content (a retrained
+    run is evaluated again)."""
+    import hashlib
+
+    import flutter_env
+
+    key = {"spec": spec, "episodes": episodes, "kwargs": kwargs, "version": flutter_env.__version__}
+    kind, _, arg = spec.partition(":")
+    if kind in ("ppo", "sac", "td3"):
+        path = Path(arg)
+        model = path / "model.zip" if path.is_dir() else path
+        if model.exists():
+            key["model_sha256"] = hashlib.sha256(model.read_bytes()).hexdigest()
+    return key
+
+
 def _summary(rec: list, base: dict | None) -> dict:
     from flutter_env.analysis import mean_ci95
 
@@ -169,7 +187,7 @@ def main(argv=None) -> int:
             # the episodes of a policy are kept (a rerun reuses them; delete the folder to redo)
             name = f"{env_id}__{spec.replace('/', '_').replace(':', '_').replace(';', '_').replace(',', '_')}.json"
             cached = cache / name
-            key = {"episodes": episodes, "kwargs": kw}
+            key = _cache_key(spec, episodes, kw)
             if cached.exists() and json.loads(cached.read_text()).get("key") == key:
                 rec = json.loads(cached.read_text())["records"]
             else:
@@ -196,6 +214,8 @@ def main(argv=None) -> int:
                 rows[s]["paired"][b] = {"mean": d.mean, "ci95": d.half_width}
         results["ids"][env_id] = rows
 
+    # the main table first: a failure in the generalisation below keeps it
+    (out / "results.json").write_text(json.dumps(results, indent=2) + "\n")
     if not (args.quick or args.no_generalisation):
         gen = {}
         for env_id, ur, spec in _generalisation_cases(results):

@@ -229,6 +229,8 @@ def test_from_coordinates_reads_a_file(tmp_path):
         np.testing.assert_array_equal(got.nodes, ref.nodes)
     with pytest.raises(GeometryError, match="cannot read the coordinate file"):
         Airfoil.from_coordinates(tmp_path / "missing.dat")
+    with pytest.raises(GeometryError, match="neither coordinate text .* nor an existing file"):
+        Airfoil.from_coordinates(str(tmp_path / "missing.dat"))
 
 
 def test_from_coordinates_closes_a_blunt_trailing_edge():

@@ -158,7 +158,7 @@ def test_bad_input(thin):
         flow = UnsteadyFlow(thin, UnsteadyConfig(dt=0.1, wake=wake), Kinematics(), start="rest")
         for _ in range(3):
             flow.step(Kinematics(alpha=0.01))
-        flow.state.wake_vertices[-1] = 1.0 + 0.05j  # above mid-chord (half-thickness 0.02)
+        flow.state.wake_vertices[-1] = 1.0 + 0.05j  # above mid-chord (NACA 0004: half-thickness 0.04 there)
         with pytest.raises(FlowError, match="passed through the body"):
             flow.step(Kinematics(alpha=0.01, h=-0.1))
     flow = UnsteadyFlow(thin, UnsteadyConfig(dt=0.1, wake="inertial"), Kinematics(), start="rest")

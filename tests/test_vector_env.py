@@ -352,6 +352,8 @@ def test_kernel_threads_do_not_change_the_numbers(env_id):
             for _ in range(3):
                 obs, rew, *_ = venv.step(rng.uniform(-1, 1, (34, 1)).astype(np.float32))
                 out += [obs, rew]
+            if hasattr(venv.unwrapped, "_run"):  # v0: the compiled batch ran (not the per-env fallback)
+                assert venv.unwrapped._run is not None
             venv.close()
             runs.append(out)
     finally:
