@@ -65,8 +65,9 @@ def actuator_authority(base) -> tuple[float, float]:
 
     cfg = base.config
     key = (id(cfg), base.F_max)
-    if key in _AUTHORITY:
-        return _AUTHORITY[key]
+    hit = _AUTHORITY.get(key)
+    if hit is not None and hit[0] is cfg:  # the entry holds its config: an id is never reused under it
+        return hit[1]
     held = cfg.replace(structure="segment", section=None, U_star=None, alpha=float(base.own.q_eq[1]))
     model = FlutterModel(held)
     qc = 0.5 * cfg.rho * cfg.U_inf**2 * 2.0  # q∞ c
@@ -79,7 +80,7 @@ def actuator_authority(base) -> tuple[float, float]:
         out.append((model.state.lift / qc, model.state.moment / (qc * 2.0)))
     dCL = 0.5 * (out[0][0] - out[1][0])
     dCM = 0.5 * (out[0][1] - out[1][1])
-    _AUTHORITY[key] = (dCL, dCM)
+    _AUTHORITY[key] = (cfg, (dCL, dCM))
     return dCL, dCM
 
 
