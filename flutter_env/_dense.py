@@ -17,14 +17,14 @@ values propagate.
 
 from __future__ import annotations
 
-from ._numba import jit
+from ._numba import jit_helper
 
 __all__ = ["copy1", "copy2", "copy3", "rows_dot", "row_dot"]
 
 _FM = {"reassoc", "contract"}
 
 
-@jit(fastmath=_FM)
+@jit_helper(fastmath=_FM)
 def row_dot(x, y):
     """Σ_l x[l] y[l] for contiguous 1-d arrays."""
     acc = 0.0
@@ -33,7 +33,7 @@ def row_dot(x, y):
     return acc
 
 
-@jit(fastmath=_FM)
+@jit_helper(fastmath=_FM)
 def rows_dot(Mat, V, out):
     """out[i, j] = Σ_l Mat[i, l] V[j, l]: Mat (p, q) times the rows of V (s, q),
     into ``out`` (p, s). Mat and V must be C-contiguous."""
@@ -97,7 +97,7 @@ def rows_dot(Mat, V, out):
     return out
 
 
-@jit
+@jit_helper
 def copy1(dst, src):
     """dst[:] = src for 1-D arrays of one length (a loop: numba's slice assignment
     compiles a shape-checking error path with string formatting, seconds of compile time)."""
@@ -105,7 +105,7 @@ def copy1(dst, src):
         dst[i] = src[i]
 
 
-@jit
+@jit_helper
 def copy2(dst, src):
     """dst[:, :] = src for 2-D arrays of one shape (see :func:`copy1`)."""
     for i in range(dst.shape[0]):
@@ -113,7 +113,7 @@ def copy2(dst, src):
             dst[i, j] = src[i, j]
 
 
-@jit
+@jit_helper
 def copy3(dst, src):
     """dst[:, :, :] = src for 3-D arrays of one shape (see :func:`copy1`)."""
     for i in range(dst.shape[0]):

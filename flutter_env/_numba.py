@@ -31,7 +31,12 @@ plain ``@jit`` functions; ``inline="always"`` (numba's IR inlining, which
 re-types the callee at each call site: 30 % more compile time when every
 scalar helper had it) is kept for the few-line functions of the innermost
 loops (the elementary log and atan2, the panel-frame transform), where it is
-worth 15-20 % of the batched env's speed. Array copies are loops (:func:`flutter_env._dense.copy1`),
+worth 15-20 % of the batched env's speed. Helpers that only kernels call are
+``@jit_helper``: compiled without numba's Python wrapper, which unboxes each of
+their big namedtuple arguments (20-50 arrays) and was most of a small helper's
+compile time. Arguments of one type at every call site (an int64 column, not
+the literal 0; a computed bool, not the literal True; contiguous arrays) keep
+each helper to one compiled signature. Array copies are loops (:func:`flutter_env._dense.copy1`),
 not slice assignments, whose shape check compiles an error path with string
 formatting (about 8 s of compile time in all).
 """
@@ -50,11 +55,13 @@ except ImportError as exc:  # pragma: no cover - exercised only without numba
         "pip install 'numba>=0.59' (numba was not importable: " + str(exc) + ")"
     ) from exc
 from numba.core import caching as _caching
+from numba.core.registry import CPUDispatcher
 
 __all__ = [
     "KERNEL_MODULES",
     "jit",
     "jit_inline",
+    "jit_helper",
     "run_blocks",
     "set_threads",
     "get_threads",
@@ -113,8 +120,42 @@ _caching.CacheImpl._locator_classes[:0] = _locators
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
 
-#: ``@jit``: a compiled function with the package's options.
+#: ``@jit``: a compiled function with the package's options, callable from Python and from kernels.
 jit = functools.partial(numba.njit, **_OPTIONS)
+
+
+class _HelperDispatcher(CPUDispatcher):
+    """The dispatcher of a :func:`jit_helper` function: compiled without a Python entry point,
+    so a call from Python raises (numba's own dispatcher would jump to a missing wrapper)."""
+
+    def __call__(self, *args, **kwargs):
+        f = self.py_func
+        raise TypeError(
+            f"{f.__module__}.{f.__qualname__} is a compiled helper without a Python entry point "
+            "(flutter_env._numba.jit_helper): call it from a compiled kernel"
+        )
+
+
+def jit_helper(fn=None, **options):
+    """``@jit_helper``: a compiled function that only compiled kernels call.
+
+    It is compiled without numba's Python (and C-callback) wrapper, which unboxes every
+    argument from Python objects: for the kernels' big namedtuple arguments (the
+    engines' geometry and structure, 20-50 arrays each) that wrapper was most of a
+    helper's compile time (a fresh cache compiled 15 % faster in all; docs/benchmarks.md).
+    A call from Python raises TypeError."""
+
+    def decorate(f):
+        d = numba.njit(**dict(_OPTIONS, **options))(f)
+        if type(d) is not CPUDispatcher:  # pragma: no cover - another numba's dispatcher: keep the wrapper
+            return d
+        d = numba.njit(no_cpython_wrapper=True, no_cfunc_wrapper=True, **dict(_OPTIONS, **options))(f)
+        d.__class__ = _HelperDispatcher
+        return d
+
+    return decorate(fn) if fn is not None else decorate
+
+
 #: ``@jit_inline``: a tiny scalar kernel of the innermost loops, inlined into its callers (see the module docstring).
 jit_inline = functools.partial(numba.njit, inline="always", **_OPTIONS)
 

@@ -32,7 +32,7 @@ from __future__ import annotations
 import numpy as np
 
 from .._elementary import atan2, log
-from .._numba import jit, jit_inline
+from .._numba import jit, jit_helper, jit_inline
 from .kernels import ON_PANEL_TOL, TWO_PI
 
 __all__ = [
@@ -99,7 +99,7 @@ def _local(zx, zy, ax, ay, cex, cey, L):
     return x, (0.0 if on else y) + 0.0
 
 
-@jit
+@jit_helper
 def normal_pair(zx, zy, tx, ty, ax, ay, cex, cey, L):
     """Re(t·ca), Re(t·cb) of the panel from a = (ax, ay) of length L and
     conj(direction) = (cex, cey) at the point (zx, zy), direction t = (tx, ty).
@@ -124,7 +124,7 @@ def normal_pair(zx, zy, tx, ty, ax, ay, cex, cey, L):
     return (W_re - Q) + r_re, Q - r_re
 
 
-@jit
+@jit_helper
 def potential_pair(zx, zy, ax, ay, bx, by, cex, cey, L, cross, cut, apx, apy, use_approach):
     """-Im(pa)/2π, -Im(pb)/2π of the panel from a to b (length L, conj(e) =
     (cex, cey), cross = Im(a conj e)) at the point (zx, zy), on the branch whose

@@ -62,7 +62,7 @@ import scipy.linalg
 
 from .._dense import copy1, copy2, copy3, row_dot, rows_dot
 from .._elementary import atan2, log
-from .._numba import jit, jit_inline
+from .._numba import jit, jit_helper, jit_inline
 from ..aero.kernels import TWO_PI, nodal_from_panel, potential_coefficients
 from ..aero.pairs import (
     LOWER_CUT,
@@ -493,7 +493,7 @@ def refusal_reason(status: int, eta: float, cond: float) -> str:
 # and refinement, when η is too large, by :func:`refine` (per env).
 
 
-@jit
+@jit_helper
 def panel_columns(nodes, R, base_ax, base_ay, base_cex, base_cey, base_L, ax, ay, cex, cey, L):
     """The panel geometry of ``nodes`` (start, conj(direction), length, split
     in real arrays), from the undeformed one with the panels R recomputed (the
@@ -533,7 +533,7 @@ def _wrap(t):
     return t + TWO_PI if t <= -np.pi else t
 
 
-@jit
+@jit_helper
 def update_matrices(nodes, st, ax, ay, cex, cey, L, fs, b, D_R, WT, db_R, ta, tb, rowtab, coltab):
     """Phase A: the new-minus-old rows R, D_R (r, n1), the new-minus-old
     columns C outside the rows R, transposed, WT (c, m), and db_R (r,), for the
@@ -611,7 +611,7 @@ def update_matrices(nodes, st, ax, ay, cex, cey, L, fs, b, D_R, WT, db_R, ta, tb
             wb[l] += tb[l] - cb[l]
 
 
-@jit
+@jit_helper
 def invert_small(K, out):
     """out = K⁻¹ by Gauss-Jordan elimination with partial pivoting (K is the
     small capacitance matrix); returns False when a pivot is zero."""
@@ -647,7 +647,7 @@ def invert_small(K, out):
     return True
 
 
-@jit
+@jit_helper
 def _apply_update(st, D_R, ZT, Kinv, y, v, w, gamma):
     """gamma = y - Z K⁻¹ [D_R y; y[C]] with Z given transposed, ZT (r + c, n1)
     (v, w: scratch of length r + c; gamma may be y)."""
@@ -672,7 +672,7 @@ def _apply_update(st, D_R, ZT, Kinv, y, v, w, gamma):
             gamma[i] -= zj[i] * wj
 
 
-@jit
+@jit_helper
 def capacitance_factor(st, D_R, ZW, col, ZT, K, Kinv):
     """Phase C, first half: with ZW[:, col : col + c] = B_out·W (phase B), form
     Z = [B_R, B_out W] (transposed, into ZT (r + c, n1)), K = I + [D_R Z; Z[C]]
@@ -712,7 +712,7 @@ def capacitance_factor(st, D_R, ZW, col, ZT, K, Kinv):
     return cond if np.isfinite(cond) else np.inf
 
 
-@jit
+@jit_helper
 def capacitance_solve(st, D_R, db_R, ZW, col, g0, ZT, K, Kinv, v, w, gamma):
     """Phase C: :func:`capacitance_factor`, then γ = y - Z K⁻¹ [D_R y; y[C]] with
     y = γ₀ + B_R db_R (into gamma). Returns cond₁ K (inf: γ is not set)."""
@@ -732,7 +732,7 @@ def capacitance_solve(st, D_R, db_R, ZW, col, g0, ZT, K, Kinv, v, w, gamma):
     return cond
 
 
-@jit
+@jit_helper
 def backward_error(st, b, db_R, D_R, WT, gamma, Ag, norm_inf, res):
     """Phase E: res = b₁ - A₁γ (A₁γ = Ag + E_R D_R γ + E_out W γ[C], Ag = A_f γ
     from phase D) and η = ‖res‖∞ / (‖A_f‖∞‖γ‖∞ + ‖b₁‖∞)."""
@@ -768,7 +768,7 @@ def backward_error(st, b, db_R, D_R, WT, gamma, Ag, norm_inf, res):
     return 0.0 if rmax == 0 else np.inf
 
 
-@jit
+@jit_helper
 def refine(st, A, B, b, db_R, D_R, WT, Z, Kinv, norm_inf, gamma, v, w, res, Ag, tmp, tmp2):
     """One step of iterative refinement with the same update, from the residual
     ``res`` of γ; returns the new η (tmp, tmp2: scratch of length n + 1)."""
@@ -790,7 +790,9 @@ def _solve_update_kernel(nodes, st, base, A, B, norm_inf, b, g0, fs, tol, cond_m
     panel_columns(nodes, st.R, base[0], base[1], base[2], base[3], base[4], ax, ay, cex, cey, L)
     update_matrices(nodes, st, ax, ay, cex, cey, L, fs, b, D_R, WT, db_R, ta, tb, rowtab, coltab)
     rows_dot(st.B_out, WT, ZW)
-    cond = capacitance_solve(st, D_R, db_R, ZW, 0, g0, Z, K, Kinv, v, w, gamma)
+    # (column 0 as an int64, not the literal 0: one compiled capacitance_solve for this
+    # kernel and the batched stepper, which passes a computed column)
+    cond = capacitance_solve(st, D_R, db_R, ZW, np.int64(0), g0, Z, K, Kinv, v, w, gamma)
     if not np.isfinite(cond):
         return UPDATE_SINGULAR, np.inf, cond
     if not cond <= cond_max:
@@ -864,7 +866,7 @@ def solve_update(nodes, st, engine, b, g0, fs, tol, cond_max, gamma, work=None):
     return int(status), float(eta), float(cond)
 
 
-@jit
+@jit_helper
 def candidate_normals(nodes, cand_prev, cand_next, out):
     """Outward normals 1j·(e_prev + e_next)/|·| of the candidate nodes (the
     arithmetic of outward_node_normals); returns False at a cusp."""
@@ -880,7 +882,7 @@ def candidate_normals(nodes, cand_prev, cand_next, out):
     return True
 
 
-@jit
+@jit_helper
 def potential_pair_change(nodes, gamma, st, ax, ay, cex, cey, L, ap_cand, args, qa, qb, arg_e, buf, work):
     """The changed node-potential pairs of ``nodes``: their kernel arguments
     (``args``, 12 × P: the undeformed ones, ``st.pbase``, which the caller
@@ -921,6 +923,8 @@ def potential_pair_change(nodes, gamma, st, ax, ay, cex, cey, L, ap_cand, args, 
         k = st.R[j]
         arg_e[k] = atan2(-cey[k], cex[k])
     cut = st.pcut
+    # a bool, not the literal True: one compiled potential_pair for this and aero.pairs
+    use_approach = cut.size >= 0
     for i in range(st.pat.size):
         p = st.pat[i]
         qa[p], qb[p] = potential_pair(
@@ -937,13 +941,13 @@ def potential_pair_change(nodes, gamma, st, ax, ay, cex, cey, L, ap_cand, args, 
             cut[p],
             args[10, p],
             args[11, p],
-            True,
+            use_approach,
         )
     potential_pairs_nodal(nodes, st, args, arg_e, buf, work, qa, qb)
     return True
 
 
-@jit
+@jit_helper
 def _local_angle(t, y):
     """A global angle difference as the angle in the panel frame: wrapped into
     (-π, π] and given the sign of the local y (y = +0: [0, π]), so that the
@@ -954,7 +958,7 @@ def _local_angle(t, y):
     return a if y >= 0.0 else -a
 
 
-@jit
+@jit_helper
 def potential_pairs_nodal(nodes, st, args, arg_e, buf, work, qa, qb):
     """(qa, qb) of the pairs ``st.pnodal`` from node quantities: the
     logarithms and angles of z_q - z_j are evaluated once per (query, node)
@@ -1019,7 +1023,7 @@ def potential_pairs_nodal(nodes, st, args, arg_e, buf, work, qa, qb):
         qb[p] = (C + circ - cross[p]) * _M_INV_2PI
 
 
-@jit
+@jit_helper
 def scatter_potential_change(nodes, gamma, st, qa, qb, fs, phi_fs, dphi):
     """dphi[q] += Σ over the changed pairs of (new - old)·γ, plus the free-stream
     change of the moved nodes (φ = φ_fs + Qγ + dphi)."""
@@ -1068,6 +1072,6 @@ def potential_change(nodes, gamma, st: Structure, engine: FastEngine, fs, dphi, 
     if work is None:
         work = potential_workspace(st, engine.n)
     fs = complex(fs)
-    phi_fs = engine.phi_fs if fs == engine.fs else (fs * engine.nodes).real
+    phi_fs = np.ascontiguousarray(engine.phi_fs if fs == engine.fs else (fs * engine.nodes).real)
     if not _potential_change_kernel(nodes, gamma, st, engine.panel_base, fs, phi_fs, dphi, work):
         raise FloatingPointError("a cusp at a node whose normal the update needs (the contour folds back)")

@@ -42,7 +42,7 @@ from collections import namedtuple
 import numpy as np
 
 from .._dense import copy1, row_dot, rows_dot
-from .._numba import jit, run_blocks
+from .._numba import jit, jit_helper, run_blocks
 from ..aero.kernels import TWO_PI
 from .fast import (
     backward_error,
@@ -120,7 +120,7 @@ Geometry = namedtuple(
 )
 
 
-@jit
+@jit_helper
 def _trapezoid_weight(nodes, j, rot):
     """W_j = ½(Re(Δz_{j-1} e^{-iα}) + Re(Δz_j e^{-iα})), Δz_k = z_{k+1} - z_k."""
     n = nodes.size - 1
@@ -132,7 +132,7 @@ def _trapezoid_weight(nodes, j, rot):
     return w
 
 
-@jit
+@jit_helper
 def _set_nodes(geo, xi, nodes):
     """The contour with the moving points at ξ (rods straight for i > 1): the
     arithmetic of FlutterModel.nodes_for."""
@@ -149,7 +149,7 @@ def _set_nodes(geo, xi, nodes):
                 nodes[d + s] = x + (hi - x) * f
 
 
-@jit
+@jit_helper
 def point_checks(geo, xi):
     """The rods' checks of the model (FlutterModel._check) on the points ξ: (status, point,
     value): STATUS_BOUND (|ξ - ξ*| beyond the bound), STATUS_COLLAPSE (a rod below 5 % of
@@ -173,7 +173,7 @@ def point_checks(geo, xi):
     return STATUS_OK, 0, 0.0
 
 
-@jit
+@jit_helper
 def _outward_normal_at(nodes, j):
     """The outward normal at node j (outward_node_normals' bisector, interior nodes)."""
     a = nodes[j] - nodes[j - 1]
@@ -182,7 +182,7 @@ def _outward_normal_at(nodes, j):
     return s / abs(s)
 
 
-@jit
+@jit_helper
 def _paper_constant_real(nodes, gamma):
     """Re of aero.kernels.paper_constant: Re((i/2π) Σ_k c_k)."""
     acc = 0.0 + 0.0j
@@ -195,7 +195,7 @@ def _paper_constant_real(nodes, gamma):
     return ((1j / TWO_PI) * acc).real
 
 
-@jit
+@jit_helper
 def _forces(geo, xi, v, gamma, dphi, nodes, E, f_inf, U, force, out):
     """FlutterModel.total_force: rods + p·n_in·ℓ + commanded force, per point."""
     rho = geo.rho
@@ -235,7 +235,7 @@ def _forces(geo, xi, v, gamma, dphi, nodes, E, f_inf, U, force, out):
         out[p] = F + pr * n_in * ell + force[p]
 
 
-@jit
+@jit_helper
 def _potential_terms(geo, nodes, gamma, dphi, phi_fs, phi_w, W_w):
     """φ at the watch nodes and Ψ = Σ W_j φ_j of ``nodes`` (φ = φ_fs + Qγ + δφ);
     ``W_w`` receives the watch nodes' new weights."""
@@ -255,7 +255,7 @@ def _potential_terms(geo, nodes, gamma, dphi, phi_fs, phi_w, W_w):
     return psi
 
 
-@jit
+@jit_helper
 def _lift_gamma_term(geo, nodes, gamma, W_w):
     """Σ_j W_j γ_j²/2 with the new weights (W0 outside the watch nodes)."""
     acc = 0.0

@@ -39,7 +39,7 @@ import scipy.linalg
 
 from .._dense import copy1, row_dot, rows_dot
 from .._elementary import atan2, log
-from .._numba import jit, run_blocks
+from .._numba import jit, jit_helper, run_blocks
 from ..aero.kernels import TWO_PI
 from ..aero.panel import collocation_points, influence_matrix, panel_directions
 from ..aero.wake import panel_potential, panel_velocity
@@ -254,7 +254,7 @@ def displaced_structure(model, engine: FastEngine):
 # -- compiled kernels ---------------------------------------------------------------------
 
 
-@jit
+@jit_helper
 def _slot_velocity(zx, zy, ax, ay, bx, by):
     """Conjugate velocity at z of a unit-density uniform vortex panel a→b:
     (i/2π)(1/e) ln((z - a)/(z - b)) (principal log)."""
@@ -273,13 +273,13 @@ def _slot_velocity(zx, zy, ax, ay, bx, by):
     return complex(-wim / TWO_PI, wre / TWO_PI)
 
 
-@jit
+@jit_helper
 def _angle_0_2pi(y, x):
     th = atan2(y, x)
     return th + TWO_PI if th <= 0.0 else th
 
 
-@jit
+@jit_helper
 def _slot_potential(zx, zy, ax, ay, bx, by):
     """φ at z of a unit-density uniform panel a→b, arg on (0, 2π]:
     -(1/2π) Im[(F(z - a) - F(z - b))/e], F(q) = q ln q - q."""
@@ -302,7 +302,7 @@ def _slot_potential(zx, zy, ax, ay, bx, by):
     return -(dim * ex - dre * ey) / TWO_PI
 
 
-@jit
+@jit_helper
 def _restoring(g, a):
     """k_α F(α) (section.pitch_restoring_function: freeplay gap then cubic)."""
     s = a - g.alpha0
@@ -315,7 +315,7 @@ def _restoring(g, a):
     return g.k_alpha * (d + g.beta * d * d * d)
 
 
-@jit
+@jit_helper
 def _section_accel(g, q, qd, F, out):
     r0 = F[0] - (g.C_s[0, 0] * qd[0] + g.C_s[0, 1] * qd[1]) - g.k_h * q[0]
     r1 = F[1] - (g.C_s[1, 0] * qd[0] + g.C_s[1, 1] * qd[1]) - _restoring(g, q[1])
@@ -323,7 +323,7 @@ def _section_accel(g, q, qd, F, out):
     out[1] = g.Minv_s[1, 0] * r0 + g.Minv_s[1, 1] * r1
 
 
-@jit
+@jit_helper
 def _rod_force(g, xi, out):
     for p in range(g.moving.size):
         x = xi[p]
@@ -336,7 +336,7 @@ def _rod_force(g, xi, out):
         out[p] = F
 
 
-@jit
+@jit_helper
 def _node_velocities(g, v, out):
     out[:] = 0.0
     i = g.half_width
@@ -349,7 +349,7 @@ def _node_velocities(g, v, out):
             out[d + s] = v[p] * (1.0 - f)
 
 
-@jit
+@jit_helper
 def _source_strength(R, nodes, vz):
     """Q = Σ over the moved panels of Re(conj(v_mid)·i dz): the flux the deforming wall
     pushes out (the interior source's strength; the other panels do not move)."""
@@ -361,7 +361,7 @@ def _source_strength(R, nodes, vz):
     return Qs
 
 
-@jit
+@jit_helper
 def _shift_wake(g, G, mom, G_new, m_new):
     """The wake one step on: every slot's circulation one slot down (slot 0 empty), what
     leaves the last slot into the far wake's moments (BodyWakeLayout.shift, FarWake.advance)."""
