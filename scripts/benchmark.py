@@ -42,6 +42,17 @@ Sections (``--sections``, default all):
     Lagrangian wakes ("inertial", "free": the dense reference only; the fast
     path is the body-frame wake's), run over an episode first (with the
     far-wake merging), against the quasi-steady fast engine at n = 240.
+(g) the fixed arithmetic of a substep, per environment on one thread, for v0
+    (n = 240), v1 and v1 at n_panels = 240: the phases whose work the exact
+    low-rank method fixes, each repeated alone by a compiled driver that calls
+    the package's own helpers on the real structure and a displaced contour:
+    the influence pairs of the moved panels (panel_columns + update_matrices),
+    the changed node-potential pairs (potential_pair_change + scatter), the
+    block products at a block of 16 (B_out·W and the n1² products: v0 only
+    A·γ, the unsteady model B_u·b, A_u·γ and Q·γ), and for v1 the wake slots'
+    influence at the moved points; against the whole compiled kernel per
+    env-substep (N = 16: one block, one thread). Their sum bounds what two
+    cores could reach if everything else cost nothing.
 
 Timings on a shared machine are noisy: every figure is a median over
 repeated blocks, compared things alternate block by block, ratios are taken
@@ -57,6 +68,7 @@ fight over the cores: a 10x slower dense step with OpenBLAS's default here).
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import platform
@@ -82,7 +94,7 @@ def _parse(argv=None):
     p.add_argument("--kernel-threads", default="1,2", help="numba kernel thread counts for (b) (default 1,2)")
     p.add_argument("--profile", action="store_true", help="also profile a v1 vector-env step and a v1 substep")
     p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (a) (n = 8 P)")
-    p.add_argument("--sections", default="abcdef", help="which sections to run, e.g. 'be' (default: abcdef)")
+    p.add_argument("--sections", default="abcdefg", help="which sections to run, e.g. 'be' (default: abcdefg)")
     return p.parse_args(argv)
 
 
@@ -742,6 +754,175 @@ def profile_v1(quick: bool, N: int = 64) -> dict:
     return {"N": N, "steps": steps, "total_s": total, "run_blocks_cum_s": runb, "kernel_variants": rows}
 
 
+# -- (g) where a substep's time goes: the kernels' fixed arithmetic ---------------------
+
+
+def _phase_kernels():
+    """Compiled drivers that repeat one phase of a substep ``reps`` times on a real structure
+    (the package's own helpers, called as the steppers call them)."""
+    import numba
+
+    from flutter_env._dense import copy2, rows_dot
+    from flutter_env.fsi.fast import panel_columns, potential_pair_change, scatter_potential_change, update_matrices
+    from flutter_env.fsi.unsteady_fast import _slot_potential, _slot_velocity
+
+    # the package's kernel options (flutter_env._numba), without the cache: this file is not a kernel module
+    njit = functools.partial(numba.njit, error_model="numpy", nogil=True)
+
+    @njit
+    def geometry(reps, nodes, st, base, b, work):
+        ax, ay, cex, cey, L, D_R, WT, db_R, ZW, Z, K, Kinv, v, w, res, Ag, ta, tb, tmp, tmp2, rowtab, coltab = work
+        for _ in range(reps):
+            panel_columns(nodes, st.R, base[0], base[1], base[2], base[3], base[4], ax, ay, cex, cey, L)
+            update_matrices(nodes, st, ax, ay, cex, cey, L, 0.0j, b, D_R, WT, db_R, ta, tb, rowtab, coltab)
+
+    @njit
+    def potentials(reps, nodes, gamma, st, base, pwork, phi_fs, dphi):
+        ax, ay, cex, cey, L, ap_cand, args, qa, qb, arg_e, buf, nwork = pwork
+        panel_columns(nodes, st.R, base[0], base[1], base[2], base[3], base[4], ax, ay, cex, cey, L)
+        for _ in range(reps):
+            copy2(args, st.pbase)
+            potential_pair_change(nodes, gamma, st, ax, ay, cex, cey, L, ap_cand, args, qa, qb, arg_e, buf, nwork)
+            scatter_potential_change(nodes, gamma, st, qa, qb, 0.0j, phi_fs, dphi)
+
+    @njit
+    def products(reps, B_out, WT, ZW, mats, V, out):
+        for _ in range(reps):
+            rows_dot(B_out, WT, ZW)
+            for i in range(mats.shape[0]):
+                rows_dot(mats[i], V, out)
+
+    @njit
+    def slots(reps, zc, zn, wa, wb):
+        acc = 0.0j
+        for _ in range(reps):
+            for j in range(zc.size):
+                for w in range(wa.size):
+                    acc += _slot_velocity(zc[j].real, zc[j].imag, wa[w].real, wa[w].imag, wb[w].real, wb[w].imag)
+            for j in range(zn.size):
+                for w in range(wa.size):
+                    acc += _slot_potential(zn[j].real, zn[j].imag, wa[w].real, wa[w].imag, wb[w].real, wb[w].imag)
+        return acc
+
+    return geometry, potentials, products, slots
+
+
+def _per_call_us(fn, args, reps: int, repeats: int) -> float:
+    fn(1, *args)  # compile
+    ts = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn(reps, *args)
+        ts.append((time.perf_counter() - t) / reps)
+    return 1e6 * _median(ts)
+
+
+def bench_floor(quick: bool) -> dict:
+    """(g) Per substep of one environment (one thread): the time of the phases whose arithmetic
+    the exact low-rank method fixes (the influence pairs of the moved panels, the node-potential
+    pairs, the block products at a block of 16, the wake slots at the moved points), against
+    the whole compiled kernel per env-substep (N = 16, one block, one thread)."""
+    import gymnasium as gym
+
+    import flutter_env.envs  # noqa: F401
+    from flutter_env._numba import get_threads, set_threads
+    from flutter_env.envs import v1_config
+    from flutter_env.fsi import stepper
+    from flutter_env.fsi.fast import potential_workspace, update_workspace
+    from flutter_env.fsi.unsteady_fast import UnsteadyEngine
+
+    geometry, potentials, products, slots = _phase_kernels()
+    reps, repeats = (200, 3) if quick else (1000, 5)
+    nb = stepper.BLOCK
+    rng = np.random.default_rng(0)
+    out = {}
+    threads = get_threads()
+    set_threads(1)
+    try:
+        cases = [("v0", "AirfoilFlutter-v0", None), ("v1", None, 120), ("v1_n240", None, 240)]
+        for name, env_id, npan in cases:
+            if env_id is not None:
+                env = gym.make(env_id)
+                env.reset(seed=0)
+                model = env.unwrapped.model
+                engine = model.engine
+                sq = st = stepper.displaced_structure(model, engine)
+                # the quasi-steady stepper's right-hand side is fixed (γ₀ = B b precomputed) and its
+                # lift reads Qᵀ W γ (a fixed vector): its only n1² product per substep is the guard's A·γ
+                mats, base = np.ascontiguousarray(engine.A[None]), engine.panel_base
+                wa = None
+                venv = gym.make_vec(env_id, num_envs=nb, vectorization_mode="vector_entry_point")
+                venv.reset(seed=0)
+                kernel = 1e6 / _kernel_block(_kernel_run(venv), nb, 10, 2.0 if quick else 5.0)
+                venv.close()
+            else:
+                model = FlutterModel(v1_config(n_panels=npan))
+                ue = UnsteadyEngine(model)
+                st, sq = ue.st, ue.st_qs
+                g = ue.geo
+                # y = B_u b_u (the right-hand side changes), A_u·γ (the guard), Q·γ (the potentials)
+                mats, base = np.ascontiguousarray(np.stack([g.B_u, g.A_u, g.Q])), g.panel_base
+                wa, wb = g.wa, g.wb
+                kernel = _kernel_us(v1_config(n_panels=npan), N=nb, repeats=repeats)["us_per_env_substep"]
+            bound = model.config.displacement_bound
+            nodes = model.nodes_for(model.xi_star + 0.3 * bound * model._undeformed_inward)
+            n1 = nodes.size
+            gamma = rng.standard_normal(n1)
+            work = update_workspace(sq, n1)
+            t_geo = _per_call_us(geometry, (nodes, sq, base, np.zeros(n1), work), reps, repeats)
+            t_pot = _per_call_us(
+                potentials,
+                (nodes, gamma, sq, base, potential_workspace(sq, n1 - 1), np.zeros(n1), np.zeros(n1)),
+                reps,
+                repeats,
+            )
+            c, m = st.C.size, st.rows_out.size
+            WT = rng.standard_normal((nb * c, m))
+            V = rng.standard_normal((nb, n1))
+            t_prod = (
+                _per_call_us(
+                    products,
+                    (st.B_out, WT, np.empty((n1, nb * c)), mats, V, np.empty((n1, nb))),
+                    max(reps // nb, 10),
+                    repeats,
+                )
+                / nb
+            )
+            row = {
+                "n": int(n1 - 1),
+                "rank": int(st.R.size + c),
+                "moved_nodes": int(st.M.size),
+                "geometry_us": t_geo,
+                "potential_pairs_us": t_pot,
+                "products_us": t_prod,
+                "kernel_us": kernel,
+            }
+            fixed = t_geo + t_pot + t_prod
+            if wa is not None:
+                R_p = sq.R
+                zc = 0.5 * (nodes[R_p] + nodes[R_p + 1])
+                zn = nodes[st.M]
+                row["slots_us"] = _per_call_us(slots, (zc, zn, wa, wb), reps, repeats)
+                fixed += row["slots_us"]
+            row["fixed_us"] = fixed
+            row["fixed_share"] = fixed / kernel
+            row["ceiling_2_cores"] = 2e6 / fixed
+            row["kernel_2_cores"] = 2e6 / kernel
+            out[name] = row
+            print(
+                f"  {name:8s} n = {row['n']:3d}, rank {row['rank']:2d}: geometry {t_geo:6.1f} µs, potential pairs"
+                f" {t_pot:6.1f}, products {t_prod:6.1f}"
+                + (f", wake slots {row['slots_us']:6.1f}" if "slots_us" in row else "")
+                + f" = {fixed:6.1f} µs fixed; whole kernel {kernel:6.1f} µs ({100 * row['fixed_share']:.0f} %);"
+                f" 2 cores: at most {row['ceiling_2_cores']:,.0f} substeps/s if all else were free"
+                f" (the kernel now: {row['kernel_2_cores']:,.0f})",
+                flush=True,
+            )
+    finally:
+        set_threads(threads)
+    return out
+
+
 def _machine() -> dict:
     import numba
 
@@ -834,6 +1015,10 @@ def main(args) -> dict:
     if "f" in sections:
         print("\n(f) wake models, an episode-long wake (v1 section at n_panels = 240, dt = 0.1)")
         res["wakes"] = bench_wakes(args.quick)
+        save()
+    if "g" in sections:
+        print("\n(g) the fixed arithmetic of a substep (one env, one thread) against the whole kernel")
+        res["floor"] = bench_floor(args.quick)
         save()
     if args.profile:
         res["profile_v1"] = profile_v1(args.quick)
