@@ -720,7 +720,7 @@ def profile_v1(quick: bool, N: int = 64) -> dict:
     pr.disable()
     venv.close()
     s = io.StringIO()
-    st = pstats.Stats(pr, stream=s)
+    st = pstats.Stats(pr, stream=s).strip_dirs()  # no machine paths in the output
     st.sort_stats("tottime").print_stats(10)
     total = st.total_tt
     runb = sum(v[3] for k, v in st.stats.items() if k[2] == "run_blocks")
