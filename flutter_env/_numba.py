@@ -26,8 +26,8 @@ pool survives a fork (a child process makes its own), which Gymnasium's
 AsyncVectorEnv and SB3's SubprocVecEnv need.
 
 Compile time. numba compiles a kernel on its first call and ``cache=True``
-stores it, so a process pays it once per machine and version. Helpers are
-plain ``@jit`` functions; ``inline="always"`` (numba's IR inlining, which
+stores it, so a process pays it once per machine and version. Kernels called
+from Python are ``@jit``; ``inline="always"`` (numba's IR inlining, which
 re-types the callee at each call site: 30 % more compile time when every
 scalar helper had it) is kept for the few-line functions of the innermost
 loops (the elementary log and atan2, the panel-frame transform), where it is
@@ -90,7 +90,9 @@ _PACKAGE = os.path.dirname(os.path.abspath(__file__))
 
 def _kernels_digest() -> bytes:
     h = hashlib.sha256()
-    for rel in KERNEL_MODULES:
+    # this file too: numba's own cache key ignores the compile options it sets
+    # (jit_helper's missing Python wrapper, _OPTIONS), so a change here must miss the cache
+    for rel in (*KERNEL_MODULES, "_numba.py"):
         with open(os.path.join(_PACKAGE, rel), "rb") as f:
             h.update(rel.encode() + b"\0" + f.read())
     return h.digest()
@@ -142,16 +144,17 @@ def jit_helper(fn=None, **options):
     It is compiled without numba's Python (and C-callback) wrapper, which unboxes every
     argument from Python objects: for the kernels' big namedtuple arguments (the
     engines' geometry and structure, 20-50 arrays each) that wrapper was most of a
-    helper's compile time (a fresh cache compiled 15 % faster in all; docs/benchmarks.md).
-    A call from Python raises TypeError."""
+    helper's compile time (a fresh cache compiled about 20 % faster in all;
+    docs/benchmarks.md). A call from Python raises TypeError."""
 
     def decorate(f):
-        d = numba.njit(**dict(_OPTIONS, **options))(f)
-        if type(d) is not CPUDispatcher:  # pragma: no cover - another numba's dispatcher: keep the wrapper
-            return d
         d = numba.njit(no_cpython_wrapper=True, no_cfunc_wrapper=True, **dict(_OPTIONS, **options))(f)
-        d.__class__ = _HelperDispatcher
-        return d
+        if type(d) is CPUDispatcher:
+            d.__class__ = _HelperDispatcher
+            return d
+        if callable(getattr(d, "py_func", None)):  # pragma: no cover - another dispatcher class: keep the wrapper
+            return numba.njit(**dict(_OPTIONS, **options))(f)
+        return d  # pragma: no cover - NUMBA_DISABLE_JIT: the plain function
 
     return decorate(fn) if fn is not None else decorate
 

@@ -780,8 +780,8 @@ def _phase_kernels():
     def potentials(reps, nodes, gamma, st, base, pwork, phi_fs, dphi):
         ax, ay, cex, cey, L, ap_cand, args, qa, qb, arg_e, buf, nwork = pwork
         panel_columns(nodes, st.R, base[0], base[1], base[2], base[3], base[4], ax, ay, cex, cey, L)
+        copy2(args, st.pbase)  # once, as the steppers do (the changed pairs' arguments are rewritten each time)
         for _ in range(reps):
-            copy2(args, st.pbase)
             potential_pair_change(nodes, gamma, st, ax, ay, cex, cey, L, ap_cand, args, qa, qb, arg_e, buf, nwork)
             scatter_potential_change(nodes, gamma, st, qa, qb, 0.0j, phi_fs, dphi)
 
@@ -892,6 +892,10 @@ def bench_floor(quick: bool) -> dict:
                 "n": int(n1 - 1),
                 "rank": int(st.R.size + c),
                 "moved_nodes": int(st.M.size),
+                # the work counts: normal-velocity pairs of update_matrices (the rows R against every
+                # panel, the other rows against the panels R) and the changed node-potential pairs
+                "normal_pairs": int(sq.R.size * (n1 - 1) + sq.R.size * sq.rows_out.size),
+                "potential_pairs": int(sq.pq.size),
                 "geometry_us": t_geo,
                 "potential_pairs_us": t_pot,
                 "products_us": t_prod,
@@ -903,6 +907,7 @@ def bench_floor(quick: bool) -> dict:
                 zc = 0.5 * (nodes[R_p] + nodes[R_p + 1])
                 zn = nodes[st.M]
                 row["slots_us"] = _per_call_us(slots, (zc, zn, wa, wb), reps, repeats)
+                row["slot_evaluations"] = int((zc.size + zn.size) * wa.size)
                 fixed += row["slots_us"]
             row["fixed_us"] = fixed
             row["fixed_share"] = fixed / kernel
@@ -910,7 +915,11 @@ def bench_floor(quick: bool) -> dict:
             row["kernel_2_cores"] = 2e6 / kernel
             out[name] = row
             print(
-                f"  {name:8s} n = {row['n']:3d}, rank {row['rank']:2d}: geometry {t_geo:6.1f} µs, potential pairs"
+                f"  {name:8s} n = {row['n']:3d}, rank {row['rank']:2d} ({row['normal_pairs']} normal pairs,"
+                f" {row['potential_pairs']} potential pairs"
+                + (f", {row['slot_evaluations']} slot evaluations" if "slot_evaluations" in row else "")
+                + ")\n"
+                f"           geometry {t_geo:6.1f} µs, potential pairs"
                 f" {t_pot:6.1f}, products {t_prod:6.1f}"
                 + (f", wake slots {row['slots_us']:6.1f}" if "slots_us" in row else "")
                 + f" = {fixed:6.1f} µs fixed; whole kernel {kernel:6.1f} µs ({100 * row['fixed_share']:.0f} %);"

@@ -550,9 +550,11 @@ def test_pretrained_agent_reproduces_its_evaluation(env_id):
     for mine, theirs in zip(got["records"], recorded["records"][:2], strict=True):
         assert mine["seed"] == theirs["seed"]
         assert mine["length"] == theirs["length"]
-        # The gain (L̄ - L0)/|L0| is a difference of O(1) terms, so its rounding is relative to 1,
-        # not to the (small) gain: another CPU's compiled kernels move it by 6.6e-13 (v0 forcing
-        # agent, measured on two hosts with the same code), the numpy engine against the compiled
-        # one by up to 2e-12. 1e-10 is about 450 ulp of the terms; any change to the model moves a
-        # gain by far more.
-        assert mine["mean_lift_gain"] == pytest.approx(theirs["mean_lift_gain"], rel=0, abs=1e-10)
+        # The gain (L̄ - L0)/|L0| is a difference of O(1) terms, so its rounding scales with 1, not
+        # with the (small) gain, and the closed loop (the policy reads float32 observations)
+        # carries a rounding difference through the episode. The bound is empirical: with the
+        # same code, another host's compiled kernels gave gains 1e-13-3e-13 apart for the v0 and
+        # v1 ids and up to 5.1e-11 for AirfoilFlutterForcing-v1 (the numpy engine against the
+        # compiled one: up to 2e-12). 1e-9 is 20x the largest: any change that moves an
+        # episode's mean lift by more than 1e-9 of L0 still fails here.
+        assert mine["mean_lift_gain"] == pytest.approx(theirs["mean_lift_gain"], rel=0, abs=1e-9)

@@ -236,7 +236,7 @@ class FastEngine:
             pa, pb = potential_coefficients(nodes[sel], nodes, br, self.approach[sel])
             Q[sel] = nodal_from_panel(pa, pb).imag / -TWO_PI
         self.Q = np.ascontiguousarray(Q)
-        self.phi_fs = (self.fs * nodes).real
+        self.phi_fs = np.ascontiguousarray((self.fs * nodes).real)
         # panel columns of the undeformed table, split for the kernels
         c, r = self.table.c, self.table.r
         #: (5, n): start x, y, conj(direction) x, y, length of the undeformed panels
