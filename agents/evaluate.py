@@ -27,15 +27,15 @@ from flutter_env.analysis import lco_amplitude, map_points, mean_ci95
 from flutter_env.analysis.parallel import scheduler_executor
 
 from .common import (
-    AgentError,
     check_env_id,
     check_writable,
     make_env,
-    make_policy,
     nonnegative_int,
     parse_env_kwargs,
     positive_int,
 )
+from .errors import AgentError
+from .policies import make_policy
 
 __all__ = ["evaluate", "run_episode", "main"]
 

@@ -33,15 +33,14 @@ from pathlib import Path
 import numpy as np
 
 from .common import (
-    ENV_ID_ATTRIBUTE,
-    AgentError,
     check_env_id,
     check_writable_folder,
     make_env,
     nonnegative_int,
     positive_int,
-    resolve_model_path,
 )
+from .errors import AgentError
+from .policies import ENV_ID_ATTRIBUTE, resolve_model_path
 
 __all__ = ["load_hyperparams", "load_training_options", "train", "main"]
 

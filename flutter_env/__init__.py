@@ -1,38 +1,80 @@
-"""flutter-env: the airfoil-segment flutter model of Zelenyy & Bunyakin (2017)
-as a physics library and a Gymnasium environment for active flutter control."""
+"""flutter-env: the airfoil-segment flutter model of Zelenyy & Bunyakin (2017), the
+typical section on the unsteady panel flow, and Gymnasium environments for active
+flutter control.
+
+The package by floor (imports point down this list; docs/design.md):
+
+- :mod:`.geometry` (contours), :mod:`.signals`, :mod:`.errors`;
+- :mod:`.aero`: the steady and unsteady panel flows, the onset velocity;
+- :mod:`.structure`: the elastic segment, the typical section, the actuator;
+- :mod:`.models`: :class:`FlutterConfig` and one model family per flow model,
+  built by :func:`make_model` (or ``FlutterModel(config)``);
+- :mod:`.theory`: classical aeroelasticity without panels (Theodorsen, Jones, Wagner);
+- :mod:`.analysis`: linear stability, critical speeds, limit cycles, sweeps;
+- :mod:`.envs`: the Gymnasium environments, registered here on import.
+
+``import flutter_env`` is cheap: it registers the ids and loads the names below on
+first use (no kernel is compiled or loaded until a model first steps).
+"""
 
 from gymnasium.envs.registration import register as _register
 from gymnasium.envs.registration import registry as _registry
 
+from . import _moved  # noqa: F401  (old module paths: DeprecationWarning, CHANGELOG.md)
 from .geometry import Airfoil, GeometryError
 
-__version__ = "0.1.0"
-__all__ = ["Airfoil", "GeometryError", "__version__"]
+__version__ = "0.2.0"
 
-# Gymnasium environments (Gymnasium >= 1.0 has no plugin entry points: register
-# on import). The entry point is a string, so the env module loads only on make.
-# Episode length: 400 control steps (= flutter_env.envs.DEFAULT_MAX_EPISODE_STEPS).
-# gym.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point") gives the
-# batched AirfoilFlutterVectorEnv (flutter_env/envs/vector.py).
-_V0 = ("flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv", "flutter_env.envs.vector:AirfoilFlutterVectorEnv")
-# v1: the typical section with a morphing trailing-edge segment on the unsteady flow
-# (flutter_env/envs/section_flutter.py): 400 control steps of 2 time units, ~11 cycle periods.
-_V1 = (
-    "flutter_env.envs.section_flutter:SectionFlutterEnv",
-    "flutter_env.envs.section_flutter:SectionFlutterVectorEnv",
-)
-for _id, _control, (_entry, _vector) in (
-    ("AirfoilFlutter-v0", "damping", _V0),
-    ("AirfoilFlutterForcing-v0", "forcing", _V0),
-    ("AirfoilFlutter-v1", "damping", _V1),
-    ("AirfoilFlutterForcing-v1", "forcing", _V1),
+#: public names loaded on first use: name -> module
+_LAZY = {
+    "FlutterConfig": "flutter_env.models.config",
+    "FlutterModel": "flutter_env.models.base",
+    "make_model": "flutter_env.models.base",
+    "SimulationError": "flutter_env.errors",
+    "AirfoilFlutterEnv": "flutter_env.envs.v0.env",
+    "AirfoilFlutterVectorEnv": "flutter_env.envs.v0.vector",
+    "SectionFlutterEnv": "flutter_env.envs.v1.env",
+    "SectionFlutterVectorEnv": "flutter_env.envs.v1.vector",
+}
+
+__all__ = ["Airfoil", "GeometryError", "__version__", *_LAZY]
+
+
+def __getattr__(name):
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'flutter_env' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_LAZY))
+
+
+# Gymnasium environments (Gymnasium >= 1.0 has no plugin entry points: register on
+# import). The entry points are strings, so an env module loads only on make.
+# Episode length: 400 control steps. gym.make_vec(id, num_envs=N,
+# vectorization_mode="vector_entry_point") gives the batched vector env of the family.
+#: the entry points of each family: (env, vector env)
+ENTRY_POINTS = {
+    "v0": ("flutter_env.envs.v0.env:AirfoilFlutterEnv", "flutter_env.envs.v0.vector:AirfoilFlutterVectorEnv"),
+    "v1": ("flutter_env.envs.v1.env:SectionFlutterEnv", "flutter_env.envs.v1.vector:SectionFlutterVectorEnv"),
+}
+for _id, _control, _family in (
+    ("AirfoilFlutter-v0", "damping", "v0"),
+    ("AirfoilFlutterForcing-v0", "forcing", "v0"),
+    ("AirfoilFlutter-v1", "damping", "v1"),
+    ("AirfoilFlutterForcing-v1", "forcing", "v1"),
 ):
     if _id not in _registry:
         _register(
             id=_id,
-            entry_point=_entry,
-            vector_entry_point=_vector,
+            entry_point=ENTRY_POINTS[_family][0],
+            vector_entry_point=ENTRY_POINTS[_family][1],
             kwargs={"control": _control},
             max_episode_steps=400,
         )
-del _id, _control, _entry, _vector, _V0, _V1
+del _id, _control, _family

@@ -58,6 +58,7 @@ from numba.core import caching as _caching
 from numba.core.registry import CPUDispatcher
 
 __all__ = [
+    "BLOCK",
     "KERNEL_MODULES",
     "jit",
     "jit_inline",
@@ -75,10 +76,19 @@ KERNEL_MODULES = (
     "_elementary.py",
     "_dense.py",
     "aero/pairs.py",
-    "fsi/fast.py",
-    "fsi/stepper.py",
-    "fsi/unsteady_fast.py",
+    "aero/inflow.py",
+    "aero/lowrank.py",
+    "structure/kernels.py",
+    "models/quasi_steady/stepper.py",
+    "models/unsteady/fast.py",
 )
+
+#: Modules without kernels whose module-level constants kernels read (compiled in as
+#: literals): they enter the cache key too.
+KERNEL_CONSTANTS = ("_status.py",)
+
+#: environments per block of the batched steppers (one pass over B and A per block and substep)
+BLOCK = 16
 
 # Cache keys. numba keys a cached kernel on its own source file only, so a kernel
 # that inlines or calls kernels of another module (the stepper calls the fast
@@ -92,7 +102,7 @@ def _kernels_digest() -> bytes:
     h = hashlib.sha256()
     # this file too: numba's own cache key ignores the compile options it sets
     # (jit_helper's missing Python wrapper, _OPTIONS), so a change here must miss the cache
-    for rel in (*KERNEL_MODULES, "_numba.py"):
+    for rel in (*KERNEL_MODULES, *KERNEL_CONSTANTS, "_numba.py"):
         with open(os.path.join(_PACKAGE, rel), "rb") as f:
             h.update(rel.encode() + b"\0" + f.read())
     return h.digest()

@@ -1,7 +1,7 @@
 """Airfoil contours: the paper's complex cubic spline (§2), NACA 4-digit
 sections, user coordinates, and the paper's default airfoil.
 
-Every contour is stored in one convention (DESIGN.md): points are complex
+Every contour is stored in one convention (docs/design.md): points are complex
 numbers z = x + iy; the nodes run clockwise, starting at the trailing edge
 (TE) and going along the lower surface first; ``nodes[0] == nodes[-1]`` is
 the TE; panel k joins nodes k and k+1 (0-based), so n panels have n + 1 nodes.
@@ -27,9 +27,10 @@ __all__ = [
     "spline_coefficients",
     "evaluate_spline",
     "signed_area",
+    "thin_section",
 ]
 
-#: Knots of the paper's default airfoil (DESIGN.md): chord 2 from the LE at
+#: Knots of the paper's default airfoil (docs/design.md): chord 2 from the LE at
 #: (0, 0) to the TE at (2, 0); knot 2 is the oscillating point ξδ* of Fig. 13.
 PAPER_DEFAULT_KNOTS = np.array(
     [
@@ -431,7 +432,7 @@ class Airfoil:
         (default 240) must be even (the leading edge is a node). ``stations``:
         instead of the cosine spacing, the nodes' x/c on each surface, strictly
         increasing from 0 to 1 (n_panels is then 2·(len(stations) - 1); e.g. a
-        uniform patch for a segment, :func:`flutter_env.fsi.actuator.segment_stations`).
+        uniform patch for a segment, :func:`flutter_env.structure.actuator.segment_stations`).
         """
         code = str(code).strip()
         if not re.fullmatch(r"\d{4}", code):
@@ -574,3 +575,11 @@ class Airfoil:
         if signed_area(z) > 0:
             z = z[::-1]  # clockwise from the TE is lower surface first
         return cls(nodes=z, name=label or "airfoil")
+
+
+def thin_section(thickness: int, n_panels: int = 120) -> Airfoil:
+    """The symmetric NACA 00tt section of chord 2 (b = 1), ``thickness`` in percent (1-30):
+    the thin sections of the unsteady flow's validation against thin-airfoil theory."""
+    if isinstance(thickness, bool) or not isinstance(thickness, (int, np.integer)) or not 1 <= thickness <= 30:
+        raise ValueError(f"thickness must be an integer percentage in [1, 30], got {thickness!r}")
+    return Airfoil.naca4(f"00{int(thickness):02d}", n_panels=n_panels, chord=2.0)

@@ -13,8 +13,7 @@ import time
 
 import numpy as np
 
-from flutter_env.aero import solve
-from flutter_env.aero.panel import influence_matrix
+from flutter_env.aero import influence_matrix, solve
 from flutter_env.geometry import Airfoil, validate_nodes
 
 

@@ -105,8 +105,8 @@ if ARGS is not None and ARGS.blas_threads > 0:  # before numpy is imported
 
 import numpy as np  # noqa: E402
 
-from flutter_env.fsi import FlutterConfig, FlutterModel  # noqa: E402
 from flutter_env.geometry import Airfoil  # noqa: E402
+from flutter_env.models import FlutterConfig, FlutterModel  # noqa: E402
 
 # a small start perturbation (below a quarter of the node spacing at n = 960)
 PERTURBATION = 5e-4 + 2.5e-4j
@@ -667,7 +667,7 @@ def bench_wakes(quick: bool) -> dict:
 
 def _kernel_us(config, N: int = 16, S: int = 20, repeats: int = 5) -> dict:
     """Median µs per env-substep of the unsteady compiled kernel alone (UnsteadyRun.run, N envs, S substeps)."""
-    from flutter_env.fsi import unsteady_fast as uf
+    from flutter_env.models.unsteady import fast as uf
 
     model = FlutterModel(config)
     _start(model, "v1" if config.structure == "typical_section" else "unsteady")
@@ -763,8 +763,8 @@ def _phase_kernels():
     import numba
 
     from flutter_env._dense import copy2, rows_dot
-    from flutter_env.fsi.fast import panel_columns, potential_pair_change, scatter_potential_change, update_matrices
-    from flutter_env.fsi.unsteady_fast import _slot_potential, _slot_velocity
+    from flutter_env.aero.lowrank import panel_columns, potential_pair_change, scatter_potential_change, update_matrices
+    from flutter_env.models.unsteady.fast import _slot_potential, _slot_velocity
 
     # the package's kernel options (flutter_env._numba), without the cache: this file is not a kernel module
     njit = functools.partial(numba.njit, error_model="numpy", nogil=True)
@@ -826,10 +826,10 @@ def bench_floor(quick: bool) -> dict:
 
     import flutter_env.envs  # noqa: F401
     from flutter_env._numba import get_threads, set_threads
+    from flutter_env.aero.lowrank import potential_workspace, update_workspace
     from flutter_env.envs import v1_config
-    from flutter_env.fsi import stepper
-    from flutter_env.fsi.fast import potential_workspace, update_workspace
-    from flutter_env.fsi.unsteady_fast import UnsteadyEngine
+    from flutter_env.models.quasi_steady import stepper
+    from flutter_env.models.unsteady.fast import UnsteadyEngine
 
     geometry, potentials, products, slots = _phase_kernels()
     reps, repeats = (200, 3) if quick else (1000, 5)

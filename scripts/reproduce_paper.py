@@ -33,6 +33,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from flutter_env.aero import solve  # noqa: E402
+from flutter_env.aero.engines import node_potentials  # noqa: E402
 from flutter_env.analysis import (  # noqa: E402
     analyse_oscillation,
     critical_speed,
@@ -41,8 +42,7 @@ from flutter_env.analysis import (  # noqa: E402
     run_point,
 )
 from flutter_env.analysis.parallel import scheduler_executor  # noqa: E402
-from flutter_env.fsi import FlutterConfig, FlutterModel  # noqa: E402
-from flutter_env.fsi.engines import node_potentials  # noqa: E402
+from flutter_env.models import FlutterConfig, FlutterModel  # noqa: E402
 
 PAPER_U_CRIT = 3.558
 REGIME_U = (3.0, PAPER_U_CRIT, 4.0)

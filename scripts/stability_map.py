@@ -10,7 +10,7 @@ the trailing edge) of the paper-default airfoil, half_width 1-3, E 0.2-20,
 m 0.1-10, the load by Bernoulli's equation (p_in = p∞, vented) or by the
 paper's sign — a sweep over U∞ (0.5-4, spacing ``--du``) of the structural
 modes of the linearised one-step map at the static equilibrium
-(flutter_env.analysis.linear_unsteady: the flow's memory in the state,
+(flutter_env.models.unsteady.linear: the flow's memory in the state,
 structural modes by participation), with a dashpot ``--damping`` c on the
 point (default none). One Δt per case: 0.01, shortened to the wake's bound
 U∞Δt ≤ 0.1 b at the largest U∞ and to 0.2/ω of the stiffest rod mode
@@ -61,21 +61,21 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-from flutter_env.analysis.linear_unsteady import (  # noqa: E402
+from flutter_env.analysis import map_points  # noqa: E402
+from flutter_env.analysis.parallel import scheduler_executor  # noqa: E402
+from flutter_env.errors import SimulationError  # noqa: E402
+from flutter_env.models import FlutterConfig  # noqa: E402
+from flutter_env.models.unsteady import speed_config, unsteady_linear_modes
+from flutter_env.models.unsteady.linear import (
     NEUTRAL_RATE,
     SAMPLES_PER_PERIOD,
     WAKE_STEP_BOUND,
     hopf_points,
     regions,
     simulated_rate,
-    speed_config,
     speed_sweep,
-    unsteady_linear_modes,
     verdicts,
 )
-from flutter_env.analysis.parallel import map_points, scheduler_executor  # noqa: E402
-from flutter_env.fsi import FlutterConfig  # noqa: E402
-from flutter_env.fsi.model import SimulationError  # noqa: E402
 
 KNOTS = (2, 1)
 HALF_WIDTHS = (1, 2, 3)
@@ -183,7 +183,7 @@ def _none_nan(a):
 
 def reclassify(r: dict) -> dict:
     """A case's verdicts and regions recomputed from its stored rates (``--replot``)."""
-    from flutter_env.analysis.linear_unsteady import SpeedSweep
+    from flutter_env.models.unsteady.linear import SpeedSweep
 
     U = np.array(r["U"], dtype=float)
     real_rate = np.array([-np.inf if x is None else x for x in r["real_rate"]])

@@ -44,7 +44,7 @@ from flutter_env.analysis import (  # noqa: E402
     section_lco,
     theodorsen_function,
 )
-from flutter_env.fsi import SectionParameters  # noqa: E402
+from flutter_env.structure import SectionParameters  # noqa: E402
 
 SECTIONS = {"LPW": SectionParameters.lee_price_wong(), "textbook": SectionParameters.textbook()}
 SPEED_RANGE = {"LPW": 10.0, "textbook": 3.5}

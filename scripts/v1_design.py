@@ -6,7 +6,7 @@ Prints, and writes as JSON (default docs/section_flutter/design.json) with a
 figure of the cycles (default docs/section_flutter/cycles.png):
 
 * the coupled model's flutter speed U_F/(b ω_α) (growth-rate zero,
-  flutter_env.envs.section_flutter.measure_flutter_speed) against the
+  flutter_env.envs.v1.reference.measure_flutter_speed) against the
   constant V1_FLUTTER_SPEED the envs use, and Theodorsen's / Jones's 6.285
   for the same structure on a thin plate;
 * the uncontrolled limit cycle at the default U/U_F = 1.1 (reference_cycle):
@@ -63,8 +63,8 @@ def main(argv=None) -> int:
     import gymnasium as gym
 
     import flutter_env  # noqa: F401 (registers the ids)
-    from flutter_env.envs import section_flutter as sf
-    from flutter_env.fsi import FlutterConfig, FlutterModel
+    from flutter_env.envs.v1 import env as sf
+    from flutter_env.models import FlutterConfig, FlutterModel
 
     T_ctrl = 300.0 if args.quick else 1500.0
     out: dict = {}
@@ -271,8 +271,8 @@ def _cycle_at(sf, U_ratio, snap, duration):
     """Pitch amplitude (deg, half peak-to-peak over the last fifth) after ``duration``
     uncontrolled time units at ``U_ratio``, from the state ``snap`` (a run's arrays; None:
     the static equilibrium with the pitch raised by 0.02 rad); and the final state."""
-    from flutter_env.fsi import FlutterModel
-    from flutter_env.fsi import unsteady_fast as uf
+    from flutter_env.models import FlutterModel
+    from flutter_env.models.unsteady import fast as uf
 
     cfg = sf.v1_config(U_ratio=U_ratio)
     model = FlutterModel(cfg)

@@ -14,7 +14,7 @@ Computes, on thin symmetric NACA 00tt sections of chord 2 (b = 1, U∞ = ρ = 1)
   non-circulatory lift removed, normalised by the section's own lift slope and
   by 2π; the thickness series; convergence in Δs, n, wake length and run length;
 * ``flutter``: typical-section flutter speeds U_F/(b ω_α) of five parameter
-  sets: Theodorsen's p-k (flutter_env.analysis.theodorsen), an independent
+  sets: Theodorsen's p-k (flutter_env.theory.theodorsen), an independent
   solution of Theodorsen's flutter determinant, the panel model coupled to
   the springs (zero of time-simulation growth rates), and the p-k method with
   the panel model's own measured C(k); for the textbook set the convergence of
@@ -56,30 +56,33 @@ from types import SimpleNamespace  # noqa: E402
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
-from flutter_env.analysis import flutter_speed, section_lco, theodorsen_function, theodorsen_loads  # noqa: E402
-from flutter_env.analysis.parallel import map_points, scheduler_executor  # noqa: E402
-from flutter_env.analysis.section_unsteady import (  # noqa: E402
+from flutter_env.analysis import (  # noqa: E402
+    MeasuredCirculation,
+    flutter_speed,
+    harmonic_run,
+    map_points,  # noqa: E402
     panel_flutter_speed,
     panel_section_lco,
     pk_with_circulation,
     section_growth_rate,
-)
-from flutter_env.analysis.unsteady_validation import (  # noqa: E402
-    FLUTTER_SETS,
-    THEODORSEN_K,
-    WAGNER_S,
-    MeasuredAerodynamics,
-    MeasuredCirculation,
-    convergence_order,
-    describing_function_lco,
-    flutter_determinant,
-    harmonic_run,
-    jones_wagner_function,
-    thin_section,
-    wagner_function,
+    section_lco,
+    theodorsen_function,
+    theodorsen_loads,
     wagner_lift,
 )
-from flutter_env.fsi import SectionParameters  # noqa: E402
+from flutter_env.analysis.panel_loads import WAGNER_S
+from flutter_env.analysis.parallel import scheduler_executor  # noqa: E402
+from flutter_env.geometry import thin_section
+from flutter_env.structure import SectionParameters  # noqa: E402
+from flutter_env.theory import flutter_determinant, jones_wagner_function, wagner_function
+
+from validation_tools import (
+    FLUTTER_SETS,
+    THEODORSEN_K,
+    MeasuredAerodynamics,
+    convergence_order,
+    describing_function_lco,
+)
 
 SETS = FLUTTER_SETS
 WAGNER_N, WAGNER_DS, MAIN_THICKNESS = 120, 0.05, 2

@@ -3,11 +3,17 @@ steady panel solutions (solved once per session)."""
 
 from __future__ import annotations
 
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from flutter_env.aero import solve
 from flutter_env.geometry import Airfoil
+
+# the validation script's own tools (scripts/validation_tools.py) are tested here too
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts"))
 
 
 @pytest.fixture(scope="session")

@@ -52,8 +52,9 @@ def trapezoid_weights(nodes: np.ndarray, alpha: float = 0.0) -> np.ndarray:
 def potential_summand_size(nodes, gamma, U_inf=1.0, alpha=0.0) -> np.ndarray:
     """Φ_j: the size of the terms of the node potential φ_j = Re(U∞e^{-iα}z_j) +
     Σ_k Q_jk γ_k (lower-surface nodes on w-, the others on w+, as the engines)."""
+    from flutter_env.aero import outward_node_normals
     from flutter_env.aero.kernels import TWO_PI, nodal_from_panel, potential_coefficients
-    from flutter_env.aero.panel import node_branch_mask, outward_node_normals
+    from flutter_env.aero.panel import node_branch_mask
 
     lower = node_branch_mask(nodes)
     approach = outward_node_normals(nodes)

@@ -7,11 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flutter_env.fsi import FlutterConfig, FlutterModel
-from flutter_env.fsi import unsteady_fast as uf
-from flutter_env.fsi.actuator import TrailingEdgeSegment, segment_airfoil, segment_stations
-from flutter_env.fsi.section import SectionParameters
 from flutter_env.geometry import Airfoil, GeometryError
+from flutter_env.models import FlutterConfig, FlutterModel
+from flutter_env.models.unsteady import fast as uf
+from flutter_env.structure import SectionParameters, TrailingEdgeSegment, segment_airfoil, segment_stations
 
 from rounding import EPS
 

@@ -18,7 +18,9 @@ yaml = pytest.importorskip("yaml")
 
 from agents import evaluate as ev  # noqa: E402
 from agents import train as tr  # noqa: E402
-from agents.common import AgentError, PPOPolicy, check_env_id, make_policy, neutral_action  # noqa: E402
+from agents.common import check_env_id  # noqa: E402
+from agents.errors import AgentError  # noqa: E402
+from agents.policies import PPOPolicy, make_policy, neutral_action  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 DAMPING, FORCING = "AirfoilFlutter-v0", "AirfoilFlutterForcing-v0"
@@ -323,7 +325,7 @@ def test_model_without_env_id_warns_and_is_checked_on_spaces(tiny_run, tmp_path)
     the spaces are all that can be checked, and a warning says so."""
     from stable_baselines3 import PPO
 
-    from agents.common import ENV_ID_ATTRIBUTE
+    from agents.policies import ENV_ID_ATTRIBUTE
 
     model = PPO.load(str(tiny_run / "model.zip"), device="cpu")
     assert getattr(model, ENV_ID_ATTRIBUTE) == DAMPING

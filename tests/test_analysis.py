@@ -16,7 +16,7 @@ from flutter_env.analysis import (
     mode_initial_state,
     one_step_map,
 )
-from flutter_env.fsi import FlutterConfig, FlutterModel
+from flutter_env.models import FlutterConfig, FlutterModel
 
 # time simulations of a few thousand steps use the fast engine (the dense one is ~20-70 ms/step);
 # tests/test_fast_engine.py shows the two agree to round-off

@@ -11,7 +11,7 @@ import pytest
 import flutter_env
 from flutter_env import _numba
 from flutter_env._dense import copy1, row_dot
-from flutter_env.fsi import fast
+from flutter_env.aero import lowrank as fast
 
 PACKAGE = os.path.dirname(flutter_env.__file__)
 

@@ -23,8 +23,8 @@ from gymnasium.utils.env_checker import data_equivalence
 
 import flutter_env  # noqa: F401  (registers the ids)
 from flutter_env.envs import AirfoilFlutterEnv
-from flutter_env.envs import control as ctl
-from flutter_env.fsi import FlutterModel
+from flutter_env.envs.v0 import control as ctl
+from flutter_env.models import FlutterModel
 
 IDS = ("AirfoilFlutter-v0", "AirfoilFlutterForcing-v0")
 FAST = dict(substeps=2)
@@ -51,7 +51,7 @@ def rollout(env, actions, seed):
 @pytest.mark.parametrize("env_id", IDS)
 def test_registered_with_time_limit(env_id):
     spec = gym.spec(env_id)
-    assert spec.entry_point == "flutter_env.envs.airfoil_flutter:AirfoilFlutterEnv"
+    assert spec.entry_point == "flutter_env.envs.v0.env:AirfoilFlutterEnv"
     assert spec.max_episode_steps == flutter_env.envs.DEFAULT_MAX_EPISODE_STEPS
     assert spec.kwargs["control"] == ("damping" if env_id == IDS[0] else "forcing")
 

@@ -1,4 +1,4 @@
-"""The fast flow engine (flutter_env.fsi.fast) against the dense reference.
+"""The fast flow engine (flutter_env.aero.lowrank) against the dense reference.
 
 The fast engine must give the dense engine's numbers to rounding: γ to 1e-10
 relative at every step, and whole trajectories (ξ, φ at the points, the lift
@@ -24,20 +24,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from flutter_env.aero import influence_matrix, outward_node_normals, right_hand_side
+from flutter_env.aero.engines import DenseEngine
 from flutter_env.aero.kernels import TWO_PI, potential_coefficients
+from flutter_env.aero.lowrank import FastEngine
 from flutter_env.aero.pairs import LOWER_CUT, UPPER_CUT, PanelTable, normal_influence_pairs, potential_pairs
-from flutter_env.aero.panel import (
-    collocation_points,
-    influence_matrix,
-    outward_node_normals,
-    panel_directions,
-    right_hand_side,
-)
-from flutter_env.fsi import FlutterConfig, FlutterModel
-from flutter_env.fsi.engines import DenseEngine
-from flutter_env.fsi.fast import FastEngine
-from flutter_env.fsi.model import make_engine
+from flutter_env.aero.panel import collocation_points, panel_directions
 from flutter_env.geometry import Airfoil
+from flutter_env.models import FlutterConfig, FlutterModel
+from flutter_env.models.quasi_steady import make_engine
 
 from rounding import EPS, assert_within, potential_summand_size, solve_bound
 
@@ -427,7 +422,8 @@ def test_compiled_kernels_ran():
     """The compiled stepper and engine kernels actually ran (numba compiled them): not a
     silent Python fallback."""
     from flutter_env._numba import compiled_signatures
-    from flutter_env.fsi import fast, stepper
+    from flutter_env.aero import lowrank as fast
+    from flutter_env.models.quasi_steady import stepper
 
     m = FlutterModel(FlutterConfig())
     m.simulate(0.05)

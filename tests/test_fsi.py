@@ -12,8 +12,9 @@ import pytest
 from scipy.optimize import root
 
 from flutter_env.aero import solve
-from flutter_env.fsi import ConfigError, FlutterConfig, FlutterModel, SimulationError
-from flutter_env.fsi.engines import FlowSample
+from flutter_env.aero.engines import FlowSample
+from flutter_env.errors import SimulationError
+from flutter_env.models import ConfigError, FlutterConfig, FlutterModel
 
 # time simulations of a few thousand steps use the fast engine (the dense one is ~20-70 ms/step);
 # tests/test_fast_engine.py shows the two agree to round-off

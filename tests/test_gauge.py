@@ -8,7 +8,7 @@ import pytest
 from flutter_env import Airfoil
 from flutter_env.aero import FlowError, solve
 from flutter_env.aero.kernels import paper_constant
-from flutter_env.fsi import ConfigError, FlutterConfig, FlutterModel
+from flutter_env.models import ConfigError, FlutterConfig, FlutterModel
 
 
 @pytest.fixture(scope="module")

@@ -17,8 +17,8 @@ from flutter_env import Airfoil, GeometryError
 from flutter_env._checks import MAX_STEPS_PER_CALL, integer, real_number, step_count
 from flutter_env.aero import solve
 from flutter_env.envs import AirfoilFlutterEnv
-from flutter_env.fsi import ConfigError, FlutterConfig
 from flutter_env.geometry import MAX_PANELS, PAPER_DEFAULT_KNOTS, validate_nodes
+from flutter_env.models import ConfigError, FlutterConfig
 
 DAMPING, FORCING = "AirfoilFlutter-v0", "AirfoilFlutterForcing-v0"
 

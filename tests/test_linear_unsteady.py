@@ -1,4 +1,4 @@
-"""Linear stability of the segment on the unsteady flow (flutter_env.analysis.linear_unsteady):
+"""Linear stability of the segment on the unsteady flow (flutter_env.models.unsteady.linear):
 the structural modes of the one-step map's Jacobian against limits and exact cases
 (the rods' own leapfrog frequencies as U∞ → 0, a dashpot's exact shift of the rates),
 against time simulation (growth rates of a run started on a mode), against the dense
@@ -10,8 +10,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flutter_env.analysis.linear import critical_speed, linear_modes
-from flutter_env.analysis.linear_unsteady import (
+from flutter_env.analysis import critical_speed, linear_modes
+from flutter_env.models import FlutterConfig, FlutterModel
+from flutter_env.models.unsteady import OneStepMap, StateLayout, speed_config, unsteady_linear_modes
+from flutter_env.models.unsteady.linear import (
     NEUTRAL_RATE,
     WAKE_STEP_BOUND,
     map_jacobian,
@@ -19,14 +21,10 @@ from flutter_env.analysis.linear_unsteady import (
     participation_factors,
     select_structural,
     simulated_rate,
-    speed_config,
     speed_sweep,
     structural_share,
-    unsteady_linear_modes,
     verdicts,
 )
-from flutter_env.fsi import FlutterConfig, FlutterModel
-from flutter_env.fsi.unsteady_map import OneStepMap, StateLayout
 
 
 def paper(U: float, **kw) -> FlutterConfig:
@@ -314,7 +312,7 @@ def test_static_equilibrium_depends_on_rho_U2_over_E_only():
     force is E times one: the equilibrium depends on ρU∞²/E alone, and not on m. (U∞, E, m) =
     (2, 1, 1), (1, 0.25, 1) and (1, 0.25, 10) put the point at the same ξ to 1e-9 of the bound;
     the stored loads scale with E; (2, 1) and (1, 1) differ (the law is not vacuous)."""
-    from flutter_env.fsi.unsteady_map import static_equilibrium
+    from flutter_env.models.unsteady import static_equilibrium
 
     def eq(U, E, m):
         cfg = paper(U, pressure="paper", E=E, mass=m)
@@ -335,7 +333,7 @@ def test_verdicts_follow_the_largest_structural_rate():
     """The four verdicts on a hand-made sweep: σ = +2e-4 flutter; every σ < -1e-4 stable; the
     largest σ within ±1e-4 neutral (even beside a damped mode); no equilibrium, or a real μ > 1
     growing at 2e-4, divergence."""
-    from flutter_env.analysis.linear_unsteady import SpeedSweep, regions
+    from flutter_env.models.unsteady.linear import SpeedSweep, regions
 
     growth = np.array([[2e-4, -3e-4], [-2e-4, -3e-4], [5e-5, -3e-4], [-5e-5, -2e-4], [np.nan, np.nan], [-2e-4, -3e-4]])
     n = growth.shape[0]

@@ -16,7 +16,7 @@ from agents.evaluate import evaluate
 from agents.search_baselines import run_search
 from flutter_env.analysis import bifurcation_sweep, critical_speed, map_points
 from flutter_env.analysis.parallel import process_context
-from flutter_env.fsi import FlutterConfig
+from flutter_env.models import FlutterConfig
 
 DAMPING = "AirfoilFlutter-v0"
 

@@ -7,8 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flutter_env.aero import FlowError, solve
-from flutter_env.aero.panel import outward_node_normals, points_inside
+from flutter_env.aero import FlowError, outward_node_normals, points_inside, solve
 from flutter_env.geometry import Airfoil
 
 from rounding import EPS, assert_within, potential_summand_size

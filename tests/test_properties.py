@@ -19,8 +19,9 @@ from hypothesis import strategies as st
 from flutter_env import Airfoil, GeometryError
 from flutter_env.aero import solve
 from flutter_env.envs import AirfoilFlutterEnv
-from flutter_env.fsi import FlutterConfig, FlutterModel, SimulationError
+from flutter_env.errors import SimulationError
 from flutter_env.geometry import validate_nodes
+from flutter_env.models import FlutterConfig, FlutterModel
 
 SETTINGS = dict(deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 

@@ -1,4 +1,4 @@
-"""The controllers of the v1 envs (agents.section_policies): the LQR's design against
+"""The controllers of the v1 envs (agents.policies): the LQR's design against
 its model, its errors, what it does to the limit cycle, and the batched evaluation."""
 
 from __future__ import annotations
@@ -6,8 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from agents.common import AgentError, make_env, make_policy
+from agents.common import make_env
+from agents.errors import AgentError
 from agents.evaluate import run_episode, run_episodes_batched
+from agents.policies import make_policy
 
 
 @pytest.fixture(scope="module")
@@ -89,8 +91,8 @@ def test_section_feedback_acts_on_the_section_block(forcing_env):
 def test_lqr_says_why_it_cannot_be_designed(forcing_env, monkeypatch):
     """No equilibrium to linearise about, and an actuator without authority (the flutter mode,
     unstable at U/U_F = 1.1, unreachable): each a clear AgentError, not a gain matrix of NaNs."""
-    import agents.section_policies as sp
-    from flutter_env.fsi import SimulationError
+    import agents.policies.lqr as sp
+    from flutter_env.errors import SimulationError
 
     def no_equilibrium(env):
         raise SimulationError("the static equilibrium iteration did not converge")

@@ -13,8 +13,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import flutter_env  # noqa: F401
-from flutter_env.envs import section_flutter as sf
-from flutter_env.fsi import FlutterConfig
+from flutter_env.envs import v1 as sf
+from flutter_env.models import FlutterConfig
+from flutter_env.signals import crossing_frequency
 
 IDS = ("AirfoilFlutter-v1", "AirfoilFlutterForcing-v1")
 
@@ -50,7 +51,7 @@ def test_uncontrolled_episode_is_a_bounded_limit_cycle_within_five_degrees():
     amp = 0.5 * np.ptp(pitch)
     assert math.radians(3.0) < amp < math.radians(5.0)
     assert abs(amp - ref.pitch_amplitude) <= 0.02 * ref.pitch_amplitude
-    w = sf._frequency(t, pitch)
+    w = crossing_frequency(t, pitch)
     assert abs(w - ref.frequency) <= 0.02 * ref.frequency
     # the cycle is oscillatory about the equilibrium's pitch, not a drift
     assert pitch.min() < ref.q_eq[1] < pitch.max()
@@ -58,7 +59,7 @@ def test_uncontrolled_episode_is_a_bounded_limit_cycle_within_five_degrees():
 
 def test_reference_cycle_is_above_the_flutter_speed_only():
     """Below U_F the uncontrolled section decays to rest: no cycle to start on."""
-    from flutter_env.fsi import SimulationError
+    from flutter_env.errors import SimulationError
 
     cfg = sf.v1_config(U_ratio=0.9)
     with pytest.raises(SimulationError, match="no oscillation|did not settle"):
@@ -190,8 +191,8 @@ def test_static_divergence_is_refused_at_make():
     the section diverges for U/(b ω_α) > √(μ r_α² / (2(a + 1/2))) = 3.95 (thin-airfoil
     statics); at U* = 4.9, with a linear pitch spring, there is no static equilibrium and no
     env to make. (The hardening spring, β_α = 40, has one there: at α = 12.6 degrees.)"""
-    from flutter_env.fsi import SimulationError
-    from flutter_env.fsi.section import SectionParameters
+    from flutter_env.errors import SimulationError
+    from flutter_env.structure import SectionParameters
 
     section = SectionParameters.lee_price_wong(a=0.3, beta_alpha=0.0, alpha0=math.radians(3.0))
     with pytest.raises(SimulationError, match="static divergence"):

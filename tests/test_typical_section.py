@@ -30,7 +30,7 @@ from flutter_env.analysis import (
     typical_section_flutter,
     typical_section_lco,
 )
-from flutter_env.fsi import SectionParameters
+from flutter_env.structure import SectionParameters
 
 LPW = SectionParameters.lee_price_wong()
 TEXTBOOK = SectionParameters.textbook()

@@ -13,10 +13,11 @@ import numpy as np
 import pytest
 
 from flutter_env import Airfoil
-from flutter_env.aero import FlowError, solve
-from flutter_env.aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow, _centroid
-from flutter_env.analysis.theodorsen import theodorsen_function as theodorsen
-from flutter_env.analysis.unsteady_validation import harmonic_run, wagner_function, wagner_lift
+from flutter_env.aero import FlowError, Kinematics, UnsteadyConfig, UnsteadyFlow, solve
+from flutter_env.aero.unsteady import _centroid
+from flutter_env.analysis import harmonic_run, wagner_lift
+from flutter_env.theory import theodorsen_function as theodorsen
+from flutter_env.theory import wagner_function
 
 
 @pytest.fixture(scope="module")

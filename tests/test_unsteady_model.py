@@ -7,9 +7,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flutter_env.fsi import FlutterConfig, FlutterModel, SimulationError
-from flutter_env.fsi.section import SectionParameters
+from flutter_env.errors import SimulationError
 from flutter_env.geometry import Airfoil
+from flutter_env.models import FlutterConfig, FlutterModel
+from flutter_env.structure import SectionParameters
 
 from rounding import EPS
 
@@ -118,7 +119,7 @@ def test_chunked_runs_are_the_same_run():
 
 def test_batched_environments_are_independent():
     """N environments in one call, each from its own state, equal N single runs."""
-    from flutter_env.fsi.unsteady_fast import UnsteadyRun
+    from flutter_env.models.unsteady import UnsteadyRun
 
     starts = [(0.001, 0.05), (0.003 - 0.001j, 0.1), (-0.002j, 0.0), (0.0, -0.06)]
     models = []
@@ -141,7 +142,7 @@ def test_batched_environments_are_independent():
 
 
 def test_inactive_environments_do_not_move():
-    from flutter_env.fsi.unsteady_fast import UnsteadyRun
+    from flutter_env.models.unsteady import UnsteadyRun
 
     m = FlutterModel(config(True))
     start(m, True)
@@ -213,7 +214,7 @@ def test_lagrangian_wakes_use_the_dense_reference():
 
 def test_unsteady_kernels_compiled():
     from flutter_env._numba import compiled_signatures
-    from flutter_env.fsi import unsteady_fast
+    from flutter_env.models.unsteady import fast as unsteady_fast
 
     m = FlutterModel(config(True))
     start(m, True)

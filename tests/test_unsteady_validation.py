@@ -1,6 +1,6 @@
 """The unsteady panel method against classical unsteady theory: Wagner's
 indicial lift, Theodorsen's function, typical-section flutter and limit cycles
-(flutter_env.analysis.unsteady_validation and section_unsteady).
+(flutter_env.analysis.panel_loads and section_unsteady).
 
 The default run checks the references and tools (exact Wagner function in two
 independent forms, the C(k) extraction against Theodorsen's loads, the
@@ -23,41 +23,37 @@ from scipy.optimize import brentq
 
 from flutter_env import Airfoil
 from flutter_env.analysis import (
+    MeasuredCirculation,
     aerodynamic_matrix,
     flutter_speed,
     harmonic_balance_lco,
+    harmonic_run,
     jones_circulation_function,
+    panel_circulation,
+    panel_flutter_speed,
+    panel_section_lco,
+    pk_with_circulation,
     section_lco,
     theodorsen_function,
     theodorsen_loads,
     typical_section_flutter,
     typical_section_lco,
-)
-from flutter_env.analysis.section_unsteady import (
-    _extrema,
-    matrix_pencil,
-    panel_circulation,
-    panel_flutter_speed,
-    panel_section_lco,
-    pk_with_circulation,
-)
-from flutter_env.analysis.unsteady_validation import (
-    FLUTTER_SETS,
-    HarmonicRun,
-    MeasuredAerodynamics,
-    MeasuredCirculation,
-    circulation_from_lift,
-    convergence_order,
-    describing_function_lco,
-    flutter_determinant,
-    harmonic_run,
-    jones_wagner_function,
-    thin_section,
-    wagner_function,
-    wagner_function_garrick,
     wagner_lift,
 )
-from flutter_env.fsi import SectionParameters
+from flutter_env.analysis.panel_loads import HarmonicRun, circulation_from_lift
+from flutter_env.analysis.panel_section import _extrema
+from flutter_env.geometry import thin_section
+from flutter_env.signals import matrix_pencil
+from flutter_env.structure import SectionParameters
+from flutter_env.theory import flutter_determinant, jones_wagner_function, wagner_function
+
+from validation_tools import (
+    FLUTTER_SETS,
+    MeasuredAerodynamics,
+    convergence_order,
+    describing_function_lco,
+    wagner_function_garrick,
+)
 
 TEXTBOOK, LPW = FLUTTER_SETS["textbook"], FLUTTER_SETS["LPW"]
 # parameter sets nothing was tuned on (the model's resolution was chosen from Wagner and C(k))

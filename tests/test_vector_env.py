@@ -1,4 +1,4 @@
-"""The batched vector env (flutter_env.envs.vector): same trajectories as N
+"""The batched vector env (flutter_env.envs.v0.vector): same trajectories as N
 single envs with the same seeds, Gymnasium 1.x vector conventions (NEXT_STEP
 autoreset, masked infos, seeds), the per-env exact fallback, the batched
 engine against the single one, and the stable-baselines3 adapter."""
@@ -12,9 +12,8 @@ from gymnasium.vector import AutoresetMode
 
 import flutter_env  # noqa: F401  (registers the ids)
 from flutter_env.aero import influence_matrix, right_hand_side
-from flutter_env.envs import AirfoilFlutterEnv
-from flutter_env.envs.vector import AirfoilFlutterVectorEnv
-from flutter_env.fsi import FlutterConfig, FlutterModel
+from flutter_env.envs import AirfoilFlutterEnv, AirfoilFlutterVectorEnv
+from flutter_env.models import FlutterConfig, FlutterModel
 
 from rounding import EPS, assert_within, lift_term_size, potential_summand_size, solve_bound, trapezoid_weights
 
@@ -227,7 +226,7 @@ def test_stepper_matches_oracle_engine():
     from oracle.fast import FastEngine as OracleEngine
 
     from flutter_env.analysis import state_at
-    from flutter_env.fsi import stepper
+    from flutter_env.models.quasi_steady import stepper
 
     rng = np.random.default_rng(0)
     N = 5
@@ -312,7 +311,7 @@ def test_sb3_adapter_ppo():
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecEnv
 
-    from flutter_env.envs.vector import make_sb3_vec_env
+    from flutter_env.envs import make_sb3_vec_env
 
     venv = make_sb3_vec_env("AirfoilFlutter-v0", n_envs=2, seed=0, substeps=2, max_episode_steps=50)
     assert isinstance(venv, VecEnv) and venv.num_envs == 2
@@ -335,7 +334,7 @@ def test_kernel_threads_do_not_change_the_numbers(env_id):
     two give the same observations and rewards, bit for bit (each env's arithmetic is the same).
     34 envs are three blocks, so two threads do split them."""
     from flutter_env import _numba
-    from flutter_env.fsi.stepper import BLOCK
+    from flutter_env.models.quasi_steady.stepper import BLOCK
 
     assert 34 > 2 * BLOCK
     if _numba._available_cpus() < 2:

@@ -1,23 +1,36 @@
-"""Steady potential flow about an airfoil: the linear-vortex panel method of
-Zelenyy & Bunyakin (2017) §3, the complex potential w± of §4, streamlines."""
+"""The flows: potential flow about an airfoil by the linear-vortex panel method.
 
+Steady (paper §3–4): :func:`solve` (the panel system with the Kutta condition, the
+complex potential w± on D±, φ, Γ, the pressure and the lift), streamlines (:mod:`.streamlines`).
+Unsteady: :class:`UnsteadyFlow` (:mod:`.unsteady`: a shed Kelvin wake, the unsteady Kutta
+condition, the moving wall, fixed-point ∂φ/∂t; wake models in :mod:`.wake`, the far wake
+in :mod:`.far_wake`). The onset velocity of both is defined once, in :mod:`.inflow`.
+For a contour that deforms step by step, :mod:`.engines` (the dense reference) and
+:mod:`.lowrank` (the compiled low-rank update of one factorisation) solve the steady
+system again, the quasi-steady flow of the paper's model.
+"""
+
+from .contour import FlowError, points_inside
 from .panel import (
-    FlowError,
     PanelSolution,
     influence_matrix,
     inward_normals,
     node_potential,
     outward_node_normals,
-    points_inside,
     right_hand_side,
     solve,
 )
 from .streamlines import Streamline, streamline
+from .unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow, UnsteadyStep, steady_loads
 
 __all__ = [
     "FlowError",
+    "Kinematics",
     "PanelSolution",
     "Streamline",
+    "UnsteadyConfig",
+    "UnsteadyFlow",
+    "UnsteadyStep",
     "influence_matrix",
     "inward_normals",
     "node_potential",
@@ -25,5 +38,6 @@ __all__ = [
     "points_inside",
     "right_hand_side",
     "solve",
+    "steady_loads",
     "streamline",
 ]

@@ -1,6 +1,6 @@
 """The panel kernels of :mod:`flutter_env.aero.kernels` for lists of
 (point, panel) pairs, compiled: the building blocks of low-rank updates
-(:mod:`flutter_env.fsi.fast`), which need a few rows and columns of the
+(:mod:`flutter_env.aero.lowrank`), which need a few rows and columns of the
 influence matrices, never the whole grid.
 
 Two levels:

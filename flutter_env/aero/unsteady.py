@@ -65,15 +65,20 @@ import scipy.linalg
 
 from .._checks import real_number
 from ..geometry import validate_nodes
-from .kernels import TWO_PI, paper_constant, potential_coefficients
+from .contour import points_inside
+from .far_wake import fit_far_wake
+from .inflow import onset_velocity
+from .kernels import TWO_PI, paper_constant, potential_coefficients, velocity_coefficients
 from .panel import (
     FlowError,
     collocation_points,
     influence_matrix,
     node_branch_mask,
+    node_potential,
     outward_node_normals,
     panel_directions,
     right_hand_side,
+    solve,
 )
 from .wake import BodyWakeLayout, panel_potential, panel_velocity
 
@@ -290,8 +295,6 @@ class UnsteadyFlow:
 
     def _fit_far_wake(self):
         """The far wake's state-space representation about the undeformed contour."""
-        from .far_wake import fit_far_wake
-
         z = self.base
         zc = collocation_points(z)
         e = panel_directions(z)
@@ -516,8 +519,6 @@ class UnsteadyFlow:
         if not (np.all(np.isfinite(verts)) and np.all(np.isfinite(G))):
             raise FlowError("the wake state turned non-finite")
         if self.config.wake != "body" and verts.size > 2:
-            from .panel import points_inside
-
             inside = points_inside(verts[1:], z)
             if inside.any():
                 raise FlowError(
@@ -528,10 +529,9 @@ class UnsteadyFlow:
     # -- the solve ----------------------------------------------------------------------
 
     def _onset(self, zc, kin: Kinematics):
-        """W at points zc (body frame): the relative onset velocity of the rigid motion."""
-        cfg = self.config
-        rot = np.exp(1j * kin.alpha)
-        return cfg.U_inf * rot + 1j * kin.h_dot * rot + 1j * kin.alpha_dot * (zc - self.z_ref)
+        """W at points zc (body frame): the relative onset velocity of the rigid motion
+        (:func:`~flutter_env.aero.inflow.onset_velocity`)."""
+        return onset_velocity(self.config.U_inf, kin.alpha, kin.h_dot, kin.alpha_dot, zc, self.z_ref)
 
     def _solve(self, z, vz, kin, verts, G, circ_old, m=None):
         """γ, s₀, Q and the wake vertices (element 0 attached to the trailing edge)."""
@@ -574,8 +574,6 @@ class UnsteadyFlow:
     # -- potentials and loads --------------------------------------------------------
 
     def _sheet_velocity(self, zb, nodes, gamma):
-        from .kernels import velocity_coefficients
-
         ca, cb = velocity_coefficients(zb, nodes)
         return (1j / TWO_PI) * (ca @ gamma[:-1] + cb @ gamma[1:])
 
@@ -705,8 +703,6 @@ def steady_loads(nodes, U_inf: float, alpha: float = 0.0, rho: float = 1.0, p_in
     (pressure at the panel midpoints, |u|² there, φ at the nodes), with the
     tangential velocity from the node potentials as in :meth:`UnsteadyFlow.step`
     (the body at rest, no shed vorticity, the starting vortex at infinity)."""
-    from .panel import node_potential, solve
-
     s = solve(nodes, U_inf, alpha, rho)
     z = s.nodes
     phi = node_potential(z, s.gamma, U_inf, alpha) - paper_constant(z, s.gamma).real

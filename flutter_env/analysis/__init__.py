@@ -1,10 +1,33 @@
-"""Analysis of the flutter model (paper §6): equilibrium, linear stability of
-the one-step map, limit-cycle detection and bifurcation sweeps; the typical
-section (Theodorsen, Jones, and the unsteady panel model on it) and the
-validation of the unsteady panel method against classical theory."""
+"""Analysis of the flutter models (paper §6): linear stability of the one-step map and
+the critical speed (either model family), limit-cycle detection, bifurcation sweeps and
+the executor that runs them; the typical section's flutter and limit cycles with any
+aerodynamic model (the facades of :mod:`.section` over :mod:`flutter_env.theory` and the
+panel method on the springs, :mod:`.panel_section`); the panel method's measured loads
+(:mod:`.panel_loads`); paired statistics.
 
+The classical references (Theodorsen, Jones, Wagner) live in :mod:`flutter_env.theory`
+and are re-exported here under their old names."""
+
+from ..theory.jones import JonesStateSpace, jones_circulation_function, jones_eigenvalues, jones_state_space
+from ..theory.section_lco import (
+    HarmonicBalanceLCO,
+    LCOResult,
+    LCOSweep,
+    describing_function,
+    harmonic_balance_lco,
+    jones_flutter_speed,
+    lco_sweep,
+    section_lco,
+)
+from ..theory.theodorsen import (
+    FlutterResult,
+    aerodynamic_matrix,
+    flutter_determinant,
+    theodorsen_function,
+    theodorsen_loads,
+)
+from ..theory.wagner import jones_wagner_function, wagner_function
 from .diagnostics import ReferenceGaugeEngine, gauge_constant, reference_gauge
-from .jones import JonesStateSpace, jones_circulation_function, jones_eigenvalues, jones_state_space
 from .lco import (
     OscillationAnalysis,
     analyse_oscillation,
@@ -27,19 +50,8 @@ from .linear import (
     state_at,
     step_jacobian,
 )
-from .parallel import map_points
-from .section_lco import (
-    HarmonicBalanceLCO,
-    LCOResult,
-    LCOSweep,
-    describing_function,
-    harmonic_balance_lco,
-    jones_flutter_speed,
-    lco_sweep,
-    section_lco,
-    typical_section_lco,
-)
-from .section_unsteady import (
+from .panel_loads import MeasuredCirculation, harmonic_run, wagner_lift
+from .panel_section import (
     GrowthRate,
     PanelFlutterResult,
     PanelLCOResult,
@@ -49,24 +61,10 @@ from .section_unsteady import (
     pk_with_circulation,
     section_growth_rate,
 )
+from .parallel import map_points
+from .section import flutter_speed, typical_section_flutter, typical_section_lco
 from .stats import mean_ci95, paired_ci95
 from .sweep import SweepPoint, SweepResult, bifurcation_sweep, run_point
-from .theodorsen import (
-    FlutterResult,
-    aerodynamic_matrix,
-    flutter_speed,
-    theodorsen_function,
-    theodorsen_loads,
-    typical_section_flutter,
-)
-from .unsteady_validation import (
-    MeasuredCirculation,
-    flutter_determinant,
-    harmonic_run,
-    jones_wagner_function,
-    wagner_function,
-    wagner_lift,
-)
 
 __all__ = [
     "CriticalSpeed",

@@ -119,7 +119,7 @@ def lco_amplitude(displacement, tail: float = 0.5) -> float:
 
 
 def signal_of(traj, signal: str = "displacement", point: int = 0, tail: float = 0.5) -> np.ndarray:
-    """A real signal from a :class:`~flutter_env.fsi.Trajectory`:
+    """A real signal from a :class:`~flutter_env.models.Trajectory`:
 
     "displacement": (ξ - ξ*) of ``point`` projected on its dominant direction
     over the last ``tail`` of the record; "x", "y": its components; "phi": φ

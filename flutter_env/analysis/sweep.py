@@ -18,8 +18,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import real_number, step_count
-from ..fsi.config import FlutterConfig
-from ..fsi.model import FlutterModel, ModelState, SimulationError
+from ..errors import SimulationError
+from ..models import FlutterConfig, FlutterModel, ModelState
 from .lco import OscillationAnalysis, analyse_oscillation, signal_of
 from .parallel import map_points
 

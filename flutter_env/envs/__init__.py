@@ -1,26 +1,30 @@
-"""Gymnasium environments of active flutter control (paper §7).
+"""Gymnasium environments of active flutter control, one family per version.
 
-``AirfoilFlutter-v0`` (damping control) and ``AirfoilFlutterForcing-v0``
-(force control), the paper's model, and ``AirfoilFlutter-v1`` /
-``AirfoilFlutterForcing-v1``, the typical section with a morphing trailing
-edge on the unsteady flow, are registered by ``import flutter_env``; see
-:class:`AirfoilFlutterEnv` and :class:`SectionFlutterEnv` for the spaces,
-rewards and arguments, and :class:`AirfoilFlutterVectorEnv` /
-:class:`SectionFlutterVectorEnv` (their ``vector_entry_point``) for N envs
-stepped as one batch.
+``AirfoilFlutter-v0`` (damping control) and ``AirfoilFlutterForcing-v0`` (force
+control) are the paper's model (:mod:`.v0`); ``AirfoilFlutter-v1`` /
+``AirfoilFlutterForcing-v1`` the typical section with a morphing trailing edge on the
+unsteady flow (:mod:`.v1`). All are registered by ``import flutter_env``; see
+:class:`AirfoilFlutterEnv` and :class:`SectionFlutterEnv` for the spaces, rewards and
+arguments, and :class:`AirfoilFlutterVectorEnv` / :class:`SectionFlutterVectorEnv`
+(their ``vector_entry_point``) for N envs stepped as one batch. What the families
+share is in :mod:`.base`; :func:`make_sb3_vec_env` (:mod:`.sb3`) wraps any of the
+vector envs for stable-baselines3.
 """
 
-from .airfoil_flutter import (
+from .sb3 import make_sb3_vec_env
+from .v0 import (
     DEFAULT_C_MAX,
     DEFAULT_CONTROL_COST_WEIGHT,
     DEFAULT_MAX_EPISODE_STEPS,
     DEFAULT_SUBSTEPS,
     DEFAULT_U_INF,
     AirfoilFlutterEnv,
+    AirfoilFlutterVectorEnv,
+    ObservationScales,
+    OperatingPoint,
+    operating_point,
 )
-from .control import ObservationScales, OperatingPoint, operating_point
-from .section_flutter import SectionFlutterEnv, SectionFlutterVectorEnv, reference_cycle, v1_config
-from .vector import AirfoilFlutterVectorEnv, make_sb3_vec_env
+from .v1 import SectionFlutterEnv, SectionFlutterVectorEnv, reference_cycle, v1_config
 
 __all__ = [
     "DEFAULT_C_MAX",

@@ -16,7 +16,7 @@ displaced), in one set of array operations:
 * the node potentials are one product Q·Γ plus one ``bincount`` of the
   changed pairs.
 
-The arithmetic is that of :class:`~flutter_env.fsi.fast.FastEngine` (the same
+The arithmetic is that of :class:`~flutter_env.aero.lowrank.FastEngine` (the same
 pair lists, old coefficients and formulas, per environment), so γ and φ agree
 with the single engine's to rounding. The panel matrix A_f, its LU
 factorisation, B = A_f⁻¹ and the potential matrix Q depend on the geometry

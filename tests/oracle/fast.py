@@ -13,7 +13,7 @@ M of nodes changes
 * the right-hand side only in the rows R;
 * the node-potential coefficients (φ_q = Re(U∞e^{-iα} z_q) + Σ_k qa γ_k + qb γ_{k+1},
   lower-surface nodes on w-, the others on w+, approached along the outward
-  node normal, exactly as :func:`~flutter_env.fsi.engines.node_potentials`)
+  node normal, exactly as :func:`~flutter_env.aero.engines.node_potentials`)
   only in the rows M (the query point moves), in the columns of the panels
   touching M, and in the at-node entries (query q at the end of panel q - 1;
   at the trailing edge also query 0 at panel n - 1) of the nodes whose
@@ -61,6 +61,7 @@ import numpy as np
 import scipy.linalg
 from scipy.linalg import lapack
 
+from flutter_env.aero.engines import FlowSample, node_potentials
 from flutter_env.aero.kernels import TWO_PI, nodal_from_panel, potential_coefficients
 from flutter_env.aero.panel import (
     collocation_points,
@@ -69,7 +70,6 @@ from flutter_env.aero.panel import (
     panel_directions,
     right_hand_side,
 )
-from flutter_env.fsi.engines import FlowSample, node_potentials
 
 from .pairs import LOWER_CUT, UPPER_CUT, PanelTable, normal_influence_pairs, potential_pairs
 

@@ -1,0 +1,484 @@
+"""``AirfoilFlutter-v1`` and ``AirfoilFlutterForcing-v1``: flutter that is physics.
+
+A NACA 0012 typical section (chord 2, so b = 1) on plunge and pitch springs
+with Lee, Price & Wong's structural parameters and a hardening cubic pitch
+spring, in the unsteady panel flow (Kelvin wake, unsteady Kutta condition,
+moving-wall condition, fixed-point ∂φ/∂t; :mod:`flutter_env.aero.unsteady`),
+above its flutter speed: the uncontrolled motion is a bounded supercritical
+limit cycle. The paper's elastic segment is its actuator: a morphing trailing
+edge over x/c = 0.85-1 of both surfaces (:mod:`flutter_env.structure.actuator`), one
+moving point on each surface on rods to x/c = 0.85 and to the trailing edge,
+driven together by one action. See :class:`SectionFlutterEnv` for the spaces,
+reward and arguments, ``docs/section_flutter.md`` for the design and the
+measured numbers, and ``scripts/v1_design.py`` for the script that measures
+them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+
+from ..._checks import integer, real_number
+from ...errors import SimulationError
+from ...models import FlutterModel
+from ...models.unsteady import fast as uf
+from ...structure.actuator import TrailingEdgeSegment
+from ..base import check_action, choice
+from .batch import Batch, StepResult, snapshot
+from .config import (
+    CONTROL_MODES,
+    DEFAULT_ALPHA0,
+    DEFAULT_BETA,
+    DEFAULT_C_MAX,
+    DEFAULT_DT,
+    DEFAULT_F_MAX,
+    DEFAULT_N_PANELS,
+    DEFAULT_PITCH_LIMIT,
+    DEFAULT_POINT_MASS,
+    DEFAULT_PRETENSION,
+    DEFAULT_ROD_E,
+    DEFAULT_SEGMENT_DAMPING,
+    DEFAULT_SUBSTEPS,
+    DEFAULT_TERMINATION_PENALTY,
+    DEFAULT_U_RATIO,
+    START_RULES,
+    V1_FLUTTER_SPEED,
+    v1_config,
+)
+from .reference import reference_cycle, static_reference
+from .render import render_frame
+
+__all__ = ["SectionFlutterEnv"]
+
+
+class SectionFlutterEnv(gym.Env):
+    """
+    ## Description
+
+    Suppress, or exploit, the limit-cycle flutter of a typical section with a
+    morphing trailing edge. The airfoil (NACA 0012, chord 2, b = 1) hangs on a
+    plunge and a hardening pitch spring (Lee, Price & Wong's section: μ = 100,
+    a = -0.5, x_α = 0.25, r_α² = 0.25, ω_h/ω_α = 0.2; pitch spring
+    k_α(d + β_α d³), d = α - α0, β_α = 40, α0 = 3°) in the unsteady panel
+    flow, at U = 1.1 U_F (U_F/(b ω_α) = 6.171, the coupled model's own). The
+    uncontrolled motion is a supercritical limit cycle: pitch ±4.48° about
+    2.84°, plunge ±0.21 b, C_L 0.342 ± 0.451, period 75 time units
+    (docs/section_flutter.md). The actuator is the
+    paper's elastic segment moved to the trailing edge: x/c = 0.85-1 of both
+    surfaces, a moving point on each, on pre-tensioned rods, with structural
+    damping c_s per point.
+
+    - `AirfoilFlutter-v1` (`control="damping"`): a controllable damper on both
+      points, force -c v with c = c_s + c_max (a + 1)/2.
+    - `AirfoilFlutterForcing-v1` (`control="forcing"`): a force F = -i a F_max
+      on both points (body frame, the actuator's reaction on the section), so
+      a > 0 pushes the segment down. Its rear rods end at the fixed trailing
+      edge, so the downward bump acts like a reflex: on the section held at its
+      pitch it lowers C_L (-0.23 per unit action) and raises the nose-up moment
+      (ΔC_M,c/4 = +0.06); on the free section that moment pitches the airfoil
+      up and C_L rises (+0.18 static): a servo tab.
+
+    Units: chord 2, U∞ = ρ = 1, so q∞ c = 1 and C_L = L.
+
+    ## Action Space
+
+    `Box(-1, 1, (1,), float32)`: a, one action for both points. Rate limit
+    (`action_rate_limit`: the applied action moves at most this much per control
+    step) and delay (`action_delay` control steps) are off by default.
+
+    ## Observation Space
+
+    `Box(-observation_limit, observation_limit, (6k + 4,), float32)`, k = 2
+    points. Per point: the displacement x, y from the uncontrolled cycle's mean
+    over D_s, the velocity over D_s ω_s, φ - φ̄ over its cycle's standard
+    deviation, dφ/dt over that times ω_F; then the section: (h - h̄)/A_h,
+    (α - ᾱ)/A_α, ḣ/(A_h ω_F), α̇/(A_α ω_F). D_s = F_max/k_n is the static
+    deflection of full-scale force (k_n the segment's normal stiffness at the
+    equilibrium), ω_s = √(k_n/m); bars, A and ω_F the reference cycle's means,
+    half peak-to-peak amplitudes and angular frequency
+    (:func:`reference_cycle`). φ is the single-valued, gauge-fixed potential of
+    the unsteady flow at the point (zero at infinity).
+
+    ## Rewards
+
+    r = (L̄ - L0)/(q∞ c) - w_A ⟨((α - α_eq)/A_α)²⟩ - w_c ⟨(F/F_max)²⟩
+    [- termination_penalty]. L̄ the step's mean lift, L0 the static
+    equilibrium's lift (0.3316; the rigid airfoil held at α0 has 0.3609),
+    w_A = `amplitude_penalty` (0), w_c = `control_cost_weight` (0). The
+    uncontrolled cycle's mean lift is L0 + 0.007: on a nearly symmetric cycle
+    the mean lift moves only at second order in the amplitude, so a user who
+    wants the cycle suppressed, not exploited, turns w_A on (on the reference
+    cycle the term is ≈ 0.5 w_A per step).
+
+    ## Starting State
+
+    `start="attractor"` (default): a state of the uncontrolled limit cycle,
+    drawn from the reference window (3 periods at every control step after 600
+    time units). `"perturbation"`: the static equilibrium with the pitch raised
+    by a draw from `perturbation_range` (rad), random sign; the cycle is
+    reached within about 300 time units.
+
+    ## Episode End
+
+    Termination: the pitch beyond `pitch_limit` (15°) from α0
+    ("pitch_limit"; "divergence" when the section has no static equilibrium
+    under the force held, a static divergence; a configuration without one
+    even uncontrolled is refused when the env is made), a point beyond its
+    rods' reach ("displacement_bound"), a collapsed rod, a non-finite state, an
+    observation beyond ±`observation_limit` ("observation_limit") or a solver
+    failure; `info["termination_reason"]` and `["termination_message"]` say
+    which and why. Truncation: 400 control steps (800 time units, 10.8 cycle
+    periods), registered.
+
+    ## Arguments
+
+    `control`, `U_ratio` (1.1, in [0.1, 5]), `beta_alpha` (40), `alpha0`
+    (3°, rad), `substeps` (20), `dt` (0.1), `n_panels` (120), `segment`
+    (TrailingEdgeSegment), `point_mass` (5), `rod_E` (0.5), `pretension`
+    (0.75), `segment_damping` (0.5), `c_max` (15), `F_max` (0.25),
+    `amplitude_penalty` (0), `control_cost_weight` (0), `termination_penalty`
+    (1), `pitch_limit` (15°, rad, ≤ 0.5), `action_rate_limit` (None),
+    `action_delay` (0), `start`, `perturbation_range` ((0.01, 0.08) rad),
+    `observation_limit` (10), `observation_noise` (0), `render_mode`,
+    `model_options` (further FlutterConfig fields). Bad values raise ValueError
+    naming the argument.
+
+    ## Version History
+
+    * v1: the typical section with the trailing-edge segment on the unsteady flow.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        control: str = "damping",
+        U_ratio: float = DEFAULT_U_RATIO,
+        beta_alpha: float = DEFAULT_BETA,
+        alpha0: float = DEFAULT_ALPHA0,
+        substeps: int = DEFAULT_SUBSTEPS,
+        dt: float = DEFAULT_DT,
+        n_panels: int = DEFAULT_N_PANELS,
+        segment: TrailingEdgeSegment | None = None,
+        point_mass: float = DEFAULT_POINT_MASS,
+        rod_E: float = DEFAULT_ROD_E,
+        pretension: float = DEFAULT_PRETENSION,
+        segment_damping: float = DEFAULT_SEGMENT_DAMPING,
+        c_max: float = DEFAULT_C_MAX,
+        F_max: float = DEFAULT_F_MAX,
+        amplitude_penalty: float = 0.0,
+        control_cost_weight: float = 0.0,
+        termination_penalty: float = DEFAULT_TERMINATION_PENALTY,
+        pitch_limit: float = DEFAULT_PITCH_LIMIT,
+        action_rate_limit: float | None = None,
+        action_delay: int = 0,
+        start: str = "attractor",
+        perturbation_range=(0.01, 0.08),
+        observation_limit: float = 10.0,
+        observation_noise: float = 0.0,
+        render_mode: str | None = None,
+        model_options: dict | None = None,
+        _batch: bool = True,
+    ):
+        choice("control", control, CONTROL_MODES)
+        choice("start", start, START_RULES)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
+        if segment is not None and not isinstance(segment, TrailingEdgeSegment):
+            raise ValueError(f"segment must be a TrailingEdgeSegment, got {segment!r}")
+        if model_options is not None and not isinstance(model_options, dict):
+            raise ValueError(f"model_options must be a dict of FlutterConfig fields, got {model_options!r}")
+        self.control = control
+        self.substeps = integer("substeps", substeps, low=1, high=10_000)
+        self.segment_damping = real_number("segment_damping", segment_damping, low=0.0, high=1e3)
+        self.c_max = real_number("c_max", c_max, positive=True, high=1e3)
+        self.F_max = real_number("F_max", F_max, positive=True, low=1e-4, high=10.0)
+        self.amplitude_penalty = real_number("amplitude_penalty", amplitude_penalty, low=0.0, high=1e3)
+        self.control_cost_weight = real_number("control_cost_weight", control_cost_weight, low=0.0, high=1e3)
+        self.termination_penalty = real_number("termination_penalty", termination_penalty, low=0.0, high=1e6)
+        self.pitch_limit = real_number("pitch_limit", pitch_limit, positive=True, high=uf.PITCH_RANGE)
+        if action_rate_limit is not None:
+            action_rate_limit = real_number("action_rate_limit", action_rate_limit, positive=True, high=2.0)
+        self.action_rate_limit = action_rate_limit
+        self.action_delay = integer("action_delay", action_delay, low=0, high=100)
+        self.start = start
+        try:
+            lo, hi = perturbation_range
+        except (TypeError, ValueError):
+            raise ValueError(
+                f"perturbation_range must be a pair (low, high) in rad, got {perturbation_range!r}"
+            ) from None
+        lo = real_number("perturbation_range[0]", lo, low=0.0, high=0.3)
+        hi = real_number("perturbation_range[1]", hi, low=lo, high=0.3)
+        self.perturbation_range = (lo, hi)
+        self.observation_limit = real_number("observation_limit", observation_limit, low=1.0, high=1e6, low_open=True)
+        self.observation_noise = real_number(
+            "observation_noise", observation_noise, low=0.0, high=self.observation_limit
+        )
+        self.render_mode = render_mode
+        self.config = v1_config(
+            U_ratio=U_ratio,
+            beta_alpha=beta_alpha,
+            alpha0=alpha0,
+            n_panels=n_panels,
+            dt=dt,
+            segment=segment,
+            point_mass=point_mass,
+            rod_E=rod_E,
+            pretension=pretension,
+            **(model_options or {}),
+        )
+        if self.c_max + self.segment_damping > 2 * self.config.mass / self.config.dt:
+            raise ValueError(
+                f"c_max + segment_damping = {self.c_max + self.segment_damping:g} exceeds 2m/Δt = "
+                f"{2 * self.config.mass / self.config.dt:g}: the damper would reverse the velocity every step"
+            )
+        self.U_ratio = float(U_ratio)
+        # the observation's reference (offsets, scales, the amplitude penalty's unit): the cycle at
+        # the nominal U/U_F, whatever this env's U_ratio, so that one policy sees one scaling
+        nominal = self.config.replace(U_star=DEFAULT_U_RATIO * V1_FLUTTER_SPEED)
+        self.ref = reference_cycle(nominal, self.segment_damping, self.substeps)
+        # this env's own: the static equilibrium (L0) and, for the attractor start, its cycle
+        if start == "attractor":
+            self.own = reference_cycle(self.config, self.segment_damping, self.substeps)
+        else:
+            self.own = static_reference(self.config)
+        self.k = k = len(self.config.moving_nodes)
+        self.n_points = k
+        self.action_space = spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
+        n_obs = 6 * k + 4
+        L = self.observation_limit
+        self.observation_space = spaces.Box(-L, L, (n_obs,), dtype=np.float32)
+        ref = self.ref
+        D = self.F_max / ref.normal_stiffness
+        w_s = math.sqrt(ref.normal_stiffness / self.config.mass)
+        wF = ref.frequency
+        self.scales = {
+            "displacement": D,
+            "velocity": D * w_s,
+            # φ at a point moves with the section (the cycle's spread) and with the point
+            # itself (|∇φ| ≈ U∞ over the displacement scale)
+            "phi": ref.std_phi + self.config.U_inf * D,
+            "dphi_dt": ref.std_phi * wF + self.config.U_inf * D * w_s,
+            "plunge": ref.plunge_amplitude,
+            "pitch": ref.pitch_amplitude,
+            "plunge_rate": ref.plunge_amplitude * wF,
+            "pitch_rate": ref.pitch_amplitude * wF,
+        }
+        self._batch = Batch(self.config, 1, self.pitch_limit) if _batch else None
+        self._needs_reset = True
+        self._renderer = None
+        self._hist = None
+
+    # -- the pieces shared with the vector env ------------------------------------
+
+    def controls(self, applied: float):
+        """(c_total, c_ctrl, force) per point for one applied action."""
+        k = self.k
+        cs = np.full(k, self.segment_damping)
+        if self.control == "damping":
+            cc = np.full(k, self.c_max * (applied + 1.0) * 0.5)
+            return cs + cc, cc, np.zeros(k, dtype=complex)
+        return cs, np.zeros(k), np.full(k, -1j * self.F_max * applied)
+
+    def _start_snapshot(self, options) -> dict:
+        """The episode's start state, as a snapshot of the compiled run's arrays."""
+        opts = {} if options is None else dict(options)
+        unknown = sorted(set(opts) - {"pitch_kick"})
+        if unknown:
+            raise ValueError(f"reset options {unknown} are not known; known: ['pitch_kick']")
+        ref = self.own
+        if "pitch_kick" not in opts and self.start == "attractor":
+            return ref.snapshots[int(self.np_random.integers(len(ref.snapshots)))]
+        if "pitch_kick" in opts:
+            kick = real_number("options['pitch_kick']", opts["pitch_kick"], low=-0.3, high=0.3)
+        else:
+            kick = float(self.np_random.uniform(*self.perturbation_range)) * (
+                1.0 if self.np_random.random() < 0.5 else -1.0
+            )
+        model = FlutterModel(self.config)
+        model.reset(perturbation=ref.xi_eq - ref.xi_star, section_state=(ref.q_eq[0], ref.q_eq[1] + kick, 0.0, 0.0))
+        tmp = uf.UnsteadyRun(model, 1)
+        tmp.load(0, model)
+        return snapshot(tmp, 0)
+
+    def begin_episode(self):
+        self._t = 0.0
+        self._lift_sum = 0.0
+        self._lift_count = 0
+        self._applied = -1.0 if self.control == "damping" else 0.0
+        self._queue = deque([self._applied] * self.action_delay)
+        self._hist = {"t": [], "alpha": [], "lift": []}
+
+    def apply_action(self, a: float) -> float:
+        """The action that acts this control step: delayed, then rate-limited."""
+        if self.action_delay:
+            self._queue.append(a)
+            a = self._queue.popleft()
+        if self.action_rate_limit is not None:
+            a = float(np.clip(a, self._applied - self.action_rate_limit, self._applied + self.action_rate_limit))
+        self._applied = float(a)
+        return self._applied
+
+    def observation_of(self, run, e: int) -> np.ndarray:
+        ref, s = self.ref, self.scales
+        d = run.xi[e] - ref.mean_xi
+        v = run.v[e]
+        parts = []
+        for p in range(self.k):
+            parts += [
+                d[p].real / s["displacement"],
+                d[p].imag / s["displacement"],
+                v[p].real / s["velocity"],
+                v[p].imag / s["velocity"],
+                (run.phi_pts[e, p] - ref.mean_phi[p]) / s["phi"][p],
+                run.dphi_pts[e, p] / s["dphi_dt"][p],
+            ]
+        q, qd = run.q[e], run.qd[e]
+        parts += [
+            (q[0] - ref.mean_q[0]) / s["plunge"],
+            (q[1] - ref.mean_q[1]) / s["pitch"],
+            qd[0] / s["plunge_rate"],
+            qd[1] / s["pitch_rate"],
+        ]
+        return np.array(parts, dtype=float)
+
+    def _divergence(self, force) -> str | None:
+        """Why there is no static equilibrium under the commanded ``force`` held, or None."""
+        try:
+            FlutterModel(self.config).equilibrium(force=force)
+        except SimulationError as exc:
+            return f"no static equilibrium under the action held (static divergence): {exc}"
+        return None
+
+    def finish_step(self, run, e, res: StepResult, action_applied, c_ctrl, force_e) -> tuple:
+        """Reward, termination and info of env e after a batched step."""
+        ref = self.own
+        nd = int(res.n_done[e])
+        mean_lift = float(res.mean_lift[e])
+        self._t += nd * self.config.dt
+        self._lift_sum += mean_lift * nd
+        self._lift_count += nd
+        obs = self.observation_of(run, e)
+        reason, message = res.reason[e], res.message[e]
+        if reason is None and not np.all(np.abs(obs) < self.observation_limit):
+            i = int(np.argmax(np.abs(obs)))
+            reason = "observation_limit"
+            message = (
+                f"observation {i} is {obs[i]:.4g}, beyond ±{self.observation_limit:g} at t = {self._t:.6g}"
+                " (scaled by the reference cycle)"
+            )
+        if reason == "pitch_limit" and self.control == "forcing" and np.any(force_e != 0):
+            # beyond the limit with no static equilibrium under the action held: static divergence
+            # (without a force the reference cycle's equilibrium exists: the pitch limit it is)
+            why = self._divergence(force_e)
+            if why is not None:
+                reason = "divergence"
+                message = f"{message}; {why}"
+        terminated = reason is not None
+        qc = 0.5 * self.config.rho * self.config.U_inf**2 * 2.0  # q∞ c (= 1: chord 2, ρ = U∞ = 1)
+        gain = (mean_lift - ref.lift_eq) / qc
+        amp_term = -self.amplitude_penalty * float(res.pitch_ms[e])
+        ctl_term = -self.control_cost_weight * float(res.cost[e])
+        reward = gain + amp_term + ctl_term - (self.termination_penalty if terminated else 0.0)
+        q = run.q[e]
+        info = {
+            "lift": mean_lift,
+            "lift_coefficient": mean_lift / qc,
+            "lift_gain": gain,
+            "steady_lift": ref.lift_eq,
+            "pitch": float(q[1]),
+            "plunge": float(q[0]),
+            "displacement": run.xi[e] - ref.xi_star,
+            "force": res.mean_force[e].copy(),
+            "damping": np.asarray(c_ctrl, dtype=float).copy(),
+            "actuator_power": res.mean_power[e].copy(),
+            "applied_action": float(action_applied),
+            "reward_lift": gain,
+            "reward_amplitude": amp_term,
+            "reward_control": ctl_term,
+            "time": self._t,
+            "U_ratio": self.U_ratio,
+            "episode_mean_lift_gain": (self._lift_sum / max(self._lift_count, 1) - ref.lift_eq) / qc,
+        }
+        if terminated:
+            info["termination_reason"] = reason
+            info["termination_message"] = message
+        self._hist["t"].append(self._t)
+        self._hist["alpha"].append(float(q[1]))
+        self._hist["lift"].append(mean_lift)
+        return obs, float(reward), terminated, info
+
+    def reset_info(self, run, e) -> dict:
+        ref = self.own
+        q = run.q[e]
+        qc = 0.5 * self.config.rho * self.config.U_inf**2 * 2.0
+        self._hist["t"].append(0.0)
+        self._hist["alpha"].append(float(q[1]))
+        self._hist["lift"].append(float(run.lift[e]))
+        return {
+            "lift": float(run.lift[e]),
+            "lift_gain": (float(run.lift[e]) - ref.lift_eq) / qc,
+            "steady_lift": ref.lift_eq,
+            "pitch": float(q[1]),
+            "plunge": float(q[0]),
+            "displacement": run.xi[e] - ref.xi_star,
+            "time": 0.0,
+            "U_ratio": self.U_ratio,
+            "episode_mean_lift_gain": 0.0,
+        }
+
+    def noisy(self, obs):
+        if self.observation_noise > 0:
+            obs = obs + self.observation_noise * self.np_random.standard_normal(obs.shape)
+            obs = np.clip(obs, -self.observation_limit, self.observation_limit)
+        return obs.astype(np.float32)
+
+    # -- Gymnasium API ------------------------------------------------------------
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        snap = self._start_snapshot(options)
+        self._batch.restore(0, snap)
+        self.begin_episode()
+        self._needs_reset = False
+        run = self._batch.run
+        return self.noisy(self.observation_of(run, 0)), self.reset_info(run, 0)
+
+    def step(self, action):
+        if self._needs_reset:
+            raise ResetNeeded("call reset() before step() (the episode has ended or not begun)")
+        a = float(check_action(action, self.action_space.shape)[0])
+        applied = self.apply_action(a)
+        c_tot, c_ctrl, force = self.controls(applied)
+        res = self._batch.step(
+            np.ones(1, dtype=bool),
+            c_tot[None],
+            c_ctrl[None],
+            force[None],
+            self.substeps,
+            self.own.q_eq[1],
+            self.ref.pitch_amplitude,
+            self.F_max,
+        )
+        obs, reward, terminated, info = self.finish_step(self._batch.run, 0, res, applied, c_ctrl, force)
+        if terminated:
+            self._needs_reset = True
+        return self.noisy(obs), reward, terminated, False, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array'")
+            return None
+        if self._needs_reset and not self._hist:
+            raise ResetNeeded("call reset() before render()")
+        return render_frame(self, self._batch.run, 0)
+
+    def close(self):
+        self._renderer = None

@@ -1,0 +1,115 @@
+"""The v1 ids' ``vector_entry_point``: N envs stepped in one compiled call per control step."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ..._checks import integer
+from ..base import check_action, stack_infos
+from .batch import Batch
+from .config import DEFAULT_MAX_EPISODE_STEPS
+from .env import SectionFlutterEnv
+
+__all__ = ["SectionFlutterVectorEnv"]
+
+
+class SectionFlutterVectorEnv(VectorEnv):
+    """N v1 envs stepped in one compiled call per control step (the ``vector_entry_point``
+    of the v1 ids). Each env keeps its own :class:`SectionFlutterEnv` for its seed,
+    start draws, action delay and rate limit, and its own model for the rare substep
+    the compiled path hands back; the trajectories equal N single envs' with the same
+    seeds (tests/test_section_env.py). Autoreset: NEXT_STEP, as Gymnasium's default."""
+
+    metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+
+    def __init__(self, num_envs: int = 1, max_episode_steps: int | None = DEFAULT_MAX_EPISODE_STEPS, **kwargs):
+        self.num_envs = integer("num_envs", num_envs, low=1, high=4096)
+        if max_episode_steps is not None:
+            max_episode_steps = integer("max_episode_steps", max_episode_steps, low=1)
+        self.max_episode_steps = max_episode_steps
+        if kwargs.get("render_mode") is not None:
+            raise ValueError("the vector env does not render; render a single env")
+        self.envs = [SectionFlutterEnv(**kwargs, _batch=False) for _ in range(self.num_envs)]
+        e0 = self.envs[0]
+        self.batch = Batch(e0.config, self.num_envs, e0.pitch_limit)
+        self.single_action_space = e0.action_space
+        self.single_observation_space = e0.observation_space
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
+        self._done = np.zeros(self.num_envs, dtype=bool)
+        self._obs = np.zeros((self.num_envs,) + self.single_observation_space.shape, dtype=np.float32)
+
+    def _reset_envs(self, idx, seeds, options):
+        infos = [None] * self.num_envs
+        for j in idx:
+            env = self.envs[j]
+            gym.Env.reset(env, seed=None if seeds is None else seeds[j])
+            snap = env._start_snapshot(options)
+            self.batch.restore(j, snap)
+            env.begin_episode()
+            self._obs[j] = env.noisy(env.observation_of(self.batch.run, j))
+            infos[j] = env.reset_info(self.batch.run, j)
+            self._elapsed[j] = 0
+            self._done[j] = False
+        return infos
+
+    def reset(self, *, seed=None, options=None):
+        options = {} if options is None else dict(options)
+        mask = options.pop("reset_mask", None)
+        idx = range(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))
+        if seed is None:
+            seeds = None
+        elif isinstance(seed, (int, np.integer)):
+            seeds = [int(seed) + j for j in range(self.num_envs)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {len(seeds)}")
+        infos = self._reset_envs(idx, seeds, options or None)
+        return self._obs.copy(), stack_infos([infos[j] if j in set(idx) else None for j in range(self.num_envs)])
+
+    def step(self, actions):
+        a = np.asarray(actions)
+        shape = (self.num_envs,) + self.single_action_space.shape
+        N = self.num_envs
+        acts = check_action(a, shape, name="actions")
+        rewards = np.zeros(N)
+        term = np.zeros(N, dtype=bool)
+        trunc = np.zeros(N, dtype=bool)
+        infos = [None] * N
+        resetting = np.flatnonzero(self._done)
+        if resetting.size:
+            rinfo = self._reset_envs(resetting, None, None)
+            for j in resetting:
+                infos[j] = rinfo[j]
+        active = ~np.isin(np.arange(N), resetting)
+        k = self.envs[0].k
+        c_tot = np.zeros((N, k))
+        c_ctrl = np.zeros((N, k))
+        force = np.zeros((N, k), dtype=complex)
+        applied = np.zeros(N)
+        for j in np.flatnonzero(active):
+            env = self.envs[j]
+            applied[j] = env.apply_action(float(acts[j, 0]))
+            c_tot[j], c_ctrl[j], force[j] = env.controls(applied[j])
+        e0 = self.envs[0]
+        res = self.batch.step(
+            active, c_tot, c_ctrl, force, e0.substeps, e0.own.q_eq[1], e0.ref.pitch_amplitude, e0.F_max
+        )
+        for j in np.flatnonzero(active):
+            obs, r, t, info = self.envs[j].finish_step(self.batch.run, j, res, applied[j], c_ctrl[j], force[j])
+            self._obs[j] = self.envs[j].noisy(obs)
+            rewards[j], term[j], infos[j] = r, t, info
+            self._elapsed[j] += 1
+            if self.max_episode_steps is not None and self._elapsed[j] >= self.max_episode_steps and not t:
+                trunc[j] = True
+        self._done = term | trunc
+        return self._obs.copy(), rewards, term, trunc, stack_infos(infos)
+
+    def close_extras(self, **kwargs):
+        for env in self.envs:
+            env.close()
