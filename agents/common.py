@@ -8,9 +8,12 @@ into a callable obs -> action).
 
 from __future__ import annotations
 
+import argparse
 import difflib
+import importlib
 import json
 import os
+import warnings
 from pathlib import Path
 
 import gymnasium as gym
@@ -77,8 +80,6 @@ def parse_env_kwargs(text: str, flag: str = "--env-kwargs") -> dict:
 
 def nonnegative_int(text: str) -> int:
     """argparse type: an integer >= 0 (seeds, counts)."""
-    import argparse
-
     try:
         value = int(text)
     except ValueError:
@@ -90,8 +91,6 @@ def nonnegative_int(text: str) -> int:
 
 def positive_int(text: str) -> int:
     """argparse type: an integer >= 1."""
-    import argparse
-
     value = nonnegative_int(text)
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
@@ -147,9 +146,6 @@ _MOVED = {
 
 def __getattr__(name):
     if name in _MOVED:
-        import importlib
-        import warnings
-
         warnings.warn(
             f"agents.common.{name} has moved to {_MOVED[name]}.{name}; the old name goes in the next release"
             " (CHANGELOG.md)",

@@ -88,8 +88,6 @@ def run_episodes_batched(env_id: str, policy_spec: str, seeds, env_kwargs=None, 
     """The episodes of ``seeds`` as one batched vector env (v1 ids): env j reset with seeds[j],
     each with its own policy; the same trajectories as one env per episode
     (tests/test_section_env.py), in one compiled call per control step."""
-    import gymnasium as gym
-
     seeds = [int(x) for x in seeds]
     N = len(seeds)
     venv = gym.make_vec(env_id, num_envs=N, vectorization_mode="vector_entry_point", **(env_kwargs or {}))

@@ -30,7 +30,10 @@ import sys
 import time
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
+
+from flutter_env.envs import make_sb3_vec_env
 
 from .common import (
     check_env_id,
@@ -153,8 +156,6 @@ def _make_vec(env_id, n_envs, seed, env_kwargs, vectorization="dummy"):
     if vectorization == "batched":
         from stable_baselines3.common.vec_env import VecMonitor
 
-        from flutter_env.envs import make_sb3_vec_env
-
         return VecMonitor(make_sb3_vec_env(env_id, n_envs=n_envs, seed=seed, **env_kwargs))
     from stable_baselines3.common.env_util import make_vec_env
 
@@ -165,7 +166,6 @@ def _make_eval_env(env_id, seed, env_kwargs, vectorization):
     """One single (un-batched) env for EvalCallback, wrapped like the training env:
     SB3 copies the normalisation statistics by walking both wrapper stacks in step."""
     if vectorization == "batched":
-        import gymnasium as gym
         from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
         env = VecMonitor(DummyVecEnv([lambda: gym.make(env_id, **env_kwargs)]))

@@ -77,10 +77,11 @@ KERNEL_MODULES = (
     "_dense.py",
     "aero/pairs.py",
     "aero/inflow.py",
-    "aero/lowrank.py",
+    "aero/lowrank_update.py",
+    "aero/lowrank_potential.py",
     "structure/kernels.py",
     "models/quasi_steady/stepper.py",
-    "models/unsteady/fast.py",
+    "models/unsteady/kernel.py",
 )
 
 #: Modules without kernels whose module-level constants kernels read (compiled in as

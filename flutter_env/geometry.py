@@ -420,7 +420,7 @@ class Airfoil:
 
     @classmethod
     def paper_default(cls, points_per_interval: int = 30) -> Airfoil:
-        """The default airfoil of DESIGN.md: 8 intervals, P = 30, n = 240 panels."""
+        """The default airfoil of docs/design.md: 8 intervals, P = 30, n = 240 panels."""
         return cls.from_knots(PAPER_DEFAULT_KNOTS, points_per_interval, name="paper default")
 
     @classmethod

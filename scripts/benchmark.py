@@ -763,8 +763,9 @@ def _phase_kernels():
     import numba
 
     from flutter_env._dense import copy2, rows_dot
-    from flutter_env.aero.lowrank import panel_columns, potential_pair_change, scatter_potential_change, update_matrices
-    from flutter_env.models.unsteady.fast import _slot_potential, _slot_velocity
+    from flutter_env.aero.lowrank_potential import potential_pair_change, scatter_potential_change
+    from flutter_env.aero.lowrank_update import panel_columns, update_matrices
+    from flutter_env.models.unsteady.kernel import _slot_potential, _slot_velocity
 
     # the package's kernel options (flutter_env._numba), without the cache: this file is not a kernel module
     njit = functools.partial(numba.njit, error_model="numpy", nogil=True)
@@ -826,7 +827,8 @@ def bench_floor(quick: bool) -> dict:
 
     import flutter_env.envs  # noqa: F401
     from flutter_env._numba import get_threads, set_threads
-    from flutter_env.aero.lowrank import potential_workspace, update_workspace
+    from flutter_env.aero.lowrank_potential import potential_workspace
+    from flutter_env.aero.lowrank_update import update_workspace
     from flutter_env.envs import v1_config
     from flutter_env.models.quasi_steady import stepper
     from flutter_env.models.unsteady.fast import UnsteadyEngine

@@ -50,7 +50,7 @@ E_VALUES = (0.2, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
 
 # (label, FlutterConfig changes, engine wrapper name)
 READINGS = [
-    ("DESIGN.md reading (default)", {}, None),
+    ("docs/design.md reading (default)", {}, None),
     ("dphi_sign=-1", {"dphi_sign": -1}, None),
     ('speed="velocity"', {"speed": "velocity"}, None),
     ('force_scale="c3_chord2"', {"force_scale": "c3_chord2"}, None),
@@ -321,7 +321,7 @@ def plot_growth(lin, out):
     plt = _plt()
     fig, ax = plt.subplots(1, 2, figsize=(13, 4.5))
     for label, style in (
-        ("DESIGN.md reading (default)", "-"),
+        ("docs/design.md reading (default)", "-"),
         ("dphi_sign=-1", "--"),
         ("diagnostic: default, φ measured from a fixed upstream point", ":"),
     ):
@@ -438,7 +438,7 @@ def main(argv=None):
         cfg = base.replace(**changes)
         jobs.append(("linear", label, cfg, dict(grid=lin_grid, wrapper=wrapper)))
         for U in REGIME_U:
-            keep = label.startswith("DESIGN") or label == "dphi_sign=-1" or wrapper == "gauge"
+            keep = label.startswith("docs/design.md") or label == "dphi_sign=-1" or wrapper == "gauge"
             jobs.append(
                 (
                     "run",
@@ -641,7 +641,7 @@ def main(argv=None):
         name="fig15_regimes_dphi_minus.png",
         title="Fig. 15 analogue, reading dphi_sign=-1",
     )
-    plot_fig15({f"U∞ = {U:g}": regime["DESIGN.md reading (default)"][U] for U in REGIME_U}, out)
+    plot_fig15({f"U∞ = {U:g}": regime["docs/design.md reading (default)"][U] for U in REGIME_U}, out)
     plot_fig15(
         {f"U∞ = {U:g}": regime["diagnostic: default, φ measured from a fixed upstream point"][U] for U in REGIME_U},
         out,
@@ -660,7 +660,7 @@ def main(argv=None):
 
 def short_summary(summary: dict, lin: dict, regime: dict, out: str) -> list[str]:
     """The few lines the console gets; every number is in OUTDIR's files."""
-    default = "DESIGN.md reading (default)"
+    default = "docs/design.md reading (default)"
     r = lin[default]
     crit = f"{r['U_crit']:.4f}" if r["U_crit"] is not None else f"none ({r['reason']})"
     unstable = [lab for lab, v in lin.items() if v["U_crit"] is None and "unstable at every" in (v["reason"] or "")]

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import time
 
 import numpy as np
 from scipy.integrate import quad
@@ -19,13 +20,42 @@ from flutter_env.structure import SectionParameters
 from flutter_env.theory import flutter_speed, theodorsen_function, theodorsen_loads
 
 __all__ = [
+    "CK_CYCLES",
+    "CK_DS",
+    "CK_N",
+    "FLUTTER",
     "FLUTTER_SETS",
+    "LCO_DT",
+    "MAIN_THICKNESS",
+    "OWN_C_K",
+    "SWEEP_UP",
+    "WAGNER_DS",
+    "WAGNER_N",
+    "log",
     "THEODORSEN_K",
     "MeasuredAerodynamics",
     "convergence_order",
     "describing_function_lco",
     "wagner_function_garrick",
 ]
+
+#: The resolutions of the validation runs (docs/unsteady_validation.md): panels, step,
+#: thickness (%) of Wagner's and of the harmonic runs, the flutter runs, the LCO runs.
+WAGNER_N, WAGNER_DS, MAIN_THICKNESS = 120, 0.05, 2
+CK_N, CK_DS, CK_CYCLES = 120, 0.05, 4
+FLUTTER = {"thickness": 2, "n_panels": 80, "dt": 0.05}
+LCO_DT = 0.1
+#: The reduced frequencies of the panel model's own C(k) (for the p-k method).
+OWN_C_K = (0.05, 0.1, 0.2, 0.3, 0.5, 0.8, 1.2)
+#: U/U_F of the panel model's LCO sweep (up, then back down).
+SWEEP_UP = (1.02, 1.05, 1.1, 1.15, 1.2, 1.3)
+_T0 = time.time()
+
+
+def log(message: str) -> None:
+    """A line of the run's log, with the seconds since the start."""
+    print(f"[{time.time() - _T0:7.1f} s] {message}", flush=True)
+
 
 #: Reduced frequencies of the harmonic runs.
 THEODORSEN_K = (0.05, 0.1, 0.2, 0.5, 1.0)

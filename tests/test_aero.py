@@ -62,7 +62,7 @@ def test_kutta_joukowski_and_pressure_lift_agree(paper_solution, naca2412_soluti
         assert L_kj == pytest.approx(sol.rho * sol.U_inf * sol.circulation, rel=1e-15)
         # measured: paper default 1.41862 vs 1.41859, NACA 2412 0.43081 vs 0.43077
         assert sol.lift_pressure == pytest.approx(L_kj, rel=0.01)
-    # paper default: Γ ≈ 1.40 at U∞ = 1 (DESIGN.md, paper Fig. 17)
+    # paper default: Γ ≈ 1.40 at U∞ = 1 (docs/design.md, paper Fig. 17)
     assert paper_solution.lift_kutta_joukowski == pytest.approx(1.40, rel=0.02)
 
 

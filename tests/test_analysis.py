@@ -189,7 +189,7 @@ def test_critical_speed_with_damping_is_where_the_growth_rate_vanishes():
 
 def test_critical_speed_reports_why_there_is_none():
     res = critical_speed(FlutterConfig(solver=SOLVER), (0.5, 4.0), n_grid=3)
-    # the paper reading of DESIGN.md: the equilibrium is unstable at every U∞ > 0
+    # the paper reading of docs/design.md: the equilibrium is unstable at every U∞ > 0
     assert res.U_crit is None and not res
     assert "unstable at every" in res.reason
     assert np.all(res.growth_grid > 0)

@@ -11,7 +11,7 @@ import pytest
 import flutter_env
 from flutter_env import _numba
 from flutter_env._dense import copy1, row_dot
-from flutter_env.aero import lowrank as fast
+from flutter_env.aero import lowrank_update
 
 PACKAGE = os.path.dirname(flutter_env.__file__)
 
@@ -47,6 +47,6 @@ def test_helper_kernel_called_from_python_raises_a_clear_error():
 
 
 def test_helpers_are_compiled_without_a_python_wrapper():
-    for d in (row_dot, fast.capacitance_factor, fast.update_matrices):
+    for d in (row_dot, lowrank_update.capacitance_factor, lowrank_update.update_matrices):
         assert isinstance(d, _numba._HelperDispatcher)
         assert d.targetoptions.get("no_cpython_wrapper") is True

@@ -422,12 +422,12 @@ def test_compiled_kernels_ran():
     """The compiled stepper and engine kernels actually ran (numba compiled them): not a
     silent Python fallback."""
     from flutter_env._numba import compiled_signatures
-    from flutter_env.aero import lowrank as fast
+    from flutter_env.aero import lowrank_potential, lowrank_update
     from flutter_env.models.quasi_steady import stepper
 
     m = FlutterModel(FlutterConfig())
     m.simulate(0.05)
     m.engine.evaluate(_deformed(m.config, 0.3))
     assert compiled_signatures(stepper.advance)
-    assert compiled_signatures(fast._solve_update_kernel)
-    assert compiled_signatures(fast._potential_change_kernel)
+    assert compiled_signatures(lowrank_update._solve_update_kernel)
+    assert compiled_signatures(lowrank_potential._potential_change_kernel)

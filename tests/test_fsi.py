@@ -1,4 +1,4 @@
-"""The flutter model's must-shows (paper §5–6, DESIGN.md "The paper's FSI model").
+"""The flutter model's must-shows (paper §5–6, docs/design.md "The paper's FSI model").
 
 Costs (2 shared cores): a step of the dense engine is ~70 ms, of the fast
 engine ~2 ms, of the model with the still-flow engine below ~0.25 ms. Long

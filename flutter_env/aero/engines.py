@@ -2,7 +2,7 @@
 return the panel strengths γ and the velocity potential φ at the nodes.
 
 :class:`DenseEngine` is the reference: it assembles and LU-solves the whole
-(n+1)×(n+1) panel system at every call (quasi-steady, no wake: DESIGN.md
+(n+1)×(n+1) panel system at every call (quasi-steady, no wake: docs/design.md
 point 5). A fast engine must return the same numbers.
 """
 

@@ -5,7 +5,7 @@ a private transform of field points into every panel's frame, and public
 vectorised functions that return influence coefficients of the nodal
 strengths γ_1..γ_{n+1}.
 
-Sign convention. γ > 0 is *clockwise* circulation (DESIGN.md), so a sheet
+Sign convention. γ > 0 is *clockwise* circulation (docs/design.md), so a sheet
 element γ ds at z' contributes -(γ ds / 2πi) ln(z - z') to the complex
 potential and the velocity of the whole contour is
 
@@ -18,7 +18,7 @@ Panel coordinates. Panel k runs from z_k to z_{k+1}, length L_k, unit
 direction e_k; a field point has local coordinate ζ = (z - z_k) / e_k, so the
 panel is the segment [0, L_k] of the real ζ axis.
 
-Logarithms. numpy's complex ``log`` is slow (DESIGN.md performance notes);
+Logarithms. numpy's complex ``log`` is slow (docs/design.md performance notes);
 every log here is evaluated as 0.5·log(x² + y²) + i·arctan2(y, x).
 """
 

@@ -27,6 +27,7 @@ from .kernels import (
     potential_coefficients,
     velocity_coefficients,
 )
+from .streamlines import streamline
 
 __all__ = [
     "PanelSolution",
@@ -292,8 +293,6 @@ class PanelSolution:
 
     def streamline(self, start, step: float = 0.01, n_steps: int = 1000, **kw):
         """RK2 streamline from ``start`` (eq. 9); see :func:`flutter_env.aero.streamline`."""
-        from .streamlines import streamline
-
         return streamline(self, start, step=step, n_steps=n_steps, **kw)
 
 

@@ -5,7 +5,7 @@ integration constant omitted (as the aero layer implements it), carries an
 additive constant that depends on the geometry: deforming the contour shifts
 φ by (nearly) the same amount at every point of the field, far away as well
 as at the moving point. The flow is unchanged by such a shift, but the
-pressure of DESIGN.md point 3 contains -ρ dφ/dt at the point alone (the rest
+pressure of docs/design.md point 3 contains -ρ dφ/dt at the point alone (the rest
 of the contour is rigid), so the rate of the shift acts on the point as a
 force. :class:`ReferenceGaugeEngine` removes it: it wraps a flow engine and
 subtracts φ(z_ref) - Re(U∞ e^{-iα} z_ref) at a fixed reference point z_ref in

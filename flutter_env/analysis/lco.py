@@ -34,6 +34,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._repr import short_repr
+
 __all__ = [
     "OscillationAnalysis",
     "dominant_direction",
@@ -49,6 +51,7 @@ VERDICTS = ("growing", "decaying", "settled")
 
 
 @dataclass
+@short_repr
 class OscillationAnalysis:
     """Summary of the oscillation of one signal (see the module docstring).
 

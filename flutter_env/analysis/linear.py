@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
+from .._repr import short_repr
 from ..errors import SimulationError
 from ..models.config import FlutterConfig
 from ..models.modes import LinearModes
@@ -167,6 +168,7 @@ def _max_growth(lm: LinearModes | None, which: str) -> float:
 
 
 @dataclass
+@short_repr
 class CriticalSpeed:
     """Result of :func:`critical_speed`.
 

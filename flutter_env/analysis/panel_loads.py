@@ -38,6 +38,7 @@ import numpy as np
 from scipy.interpolate import PchipInterpolator
 
 from .._checks import real_number
+from .._repr import short_repr
 from ..aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow
 from ..theory.theodorsen import theodorsen_function
 
@@ -141,6 +142,7 @@ def circulation_from_lift(lift, k, motion: str, amplitude: float, a: float, lift
 
 
 @dataclass(frozen=True)
+@short_repr
 class HarmonicRun:
     """One harmonic run of the panel model (:func:`harmonic_run`).
 

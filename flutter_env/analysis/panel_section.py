@@ -38,6 +38,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .._checks import real_number
+from .._repr import short_repr
 from ..geometry import thin_section
 from ..models.unsteady.section_model import SectionModel
 from ..signals import matrix_pencil
@@ -65,6 +66,7 @@ DEFAULT_DT = 0.05
 
 
 @dataclass(frozen=True)
+@short_repr
 class GrowthRate:
     """Structural-mode growth rates of one time simulation (:func:`section_growth_rate`).
 
@@ -194,6 +196,7 @@ def section_growth_rate(
 
 
 @dataclass(frozen=True)
+@short_repr
 class PanelFlutterResult:
     """Flutter of the panel-model section from time-simulation growth rates.
 
@@ -390,6 +393,7 @@ def pk_with_circulation(params: SectionParameters, circulation, *, around: float
 
 
 @dataclass(frozen=True)
+@short_repr
 class PanelLCOResult:
     """A limit cycle of the panel-model section (:func:`panel_section_lco`).
 

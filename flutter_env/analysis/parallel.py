@@ -24,7 +24,12 @@ they finish, so a parallel run returns exactly what the serial run
 The default executor is a :class:`~concurrent.futures.ProcessPoolExecutor`
 whose workers start from a "forkserver" (or, where there is none, "spawn")
 context: they never fork the calling process, which may already run numba's or
-OpenMP's threads (forking a threaded process can deadlock the child).
+OpenMP's threads (forking a threaded process can deadlock the child). Such
+workers import the caller's main module again; where they cannot (a script read
+from standard input, ``python - <<EOF``), or where the work function itself lives
+in an interactive session (a notebook, ``python -c``) that they cannot import,
+:func:`map_points` runs the items in the calling process instead and says why
+(a RuntimeWarning).
 """
 
 from __future__ import annotations
@@ -32,10 +37,12 @@ from __future__ import annotations
 import contextlib
 import multiprocessing
 import os
+import sys
+import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 
-__all__ = ["map_points", "local_executor", "process_context", "scheduler_executor"]
+__all__ = ["map_points", "local_executor", "pool_obstacle", "process_context", "scheduler_executor"]
 
 
 def process_context():
@@ -51,6 +58,24 @@ def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
     if n < 1:
         raise ValueError(f"workers must be >= 1, got {workers!r}")
     return ProcessPoolExecutor(max_workers=n, mp_context=process_context())
+
+
+def pool_obstacle(fn) -> str | None:
+    """Why the default process pool cannot run ``fn`` from this process (None: it can)."""
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    if path is not None and not os.path.exists(path):
+        return (
+            f"worker processes cannot import this session's main module {path!r} again (a script read from"
+            " standard input?)"
+        )
+    if path is None and getattr(fn, "__module__", None) == "__main__":
+        name = getattr(fn, "__qualname__", repr(fn))
+        return (
+            f"the work function {name!r} is defined in an interactive session (a notebook or python -c),"
+            " which worker processes cannot import; define it in a module to run it in parallel"
+        )
+    return None
 
 
 def _bar(total: int, progress, desc: str | None):
@@ -110,7 +135,15 @@ def map_points(
             n = min(len(items), os.cpu_count() or 1) if workers is None else int(workers)
             if n < 1:
                 raise ValueError(f"workers must be >= 1, got {workers!r}")
-            if n == 1 or len(items) <= 1:
+            why = None if n == 1 or len(items) <= 1 else pool_obstacle(fn)
+            if why is not None:
+                warnings.warn(
+                    f"running {len(items)} items in this process, not in {n} worker processes: {why}."
+                    " Pass workers=1 to choose this, or an executor of your own.",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
+            if n == 1 or len(items) <= 1 or why is not None:
                 out = []
                 for item in items:
                     out.append(fn(item))

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import real_number, step_count
+from .._repr import short_repr
 from ..errors import SimulationError
 from ..models import FlutterConfig, FlutterModel, ModelState
 from .lco import OscillationAnalysis, analyse_oscillation, signal_of
@@ -27,6 +28,7 @@ __all__ = ["SweepPoint", "SweepResult", "run_point", "bifurcation_sweep"]
 
 
 @dataclass
+@short_repr
 class SweepPoint:
     """One run of a sweep.
 
@@ -60,6 +62,7 @@ class SweepPoint:
 
 
 @dataclass
+@short_repr
 class SweepResult:
     """All runs of a sweep, in the order of ``U_values``, with arrays."""
 

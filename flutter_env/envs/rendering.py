@@ -9,6 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..aero.panel import outward_node_normals
+
 __all__ = ["Frame", "FrameRenderer", "import_matplotlib", "pressure_coefficient"]
 
 INSTALL_HINT = 'rendering needs matplotlib: pip install "flutter-env[plot]"'
@@ -117,8 +119,6 @@ class FrameRenderer:
         ax.plot(z[seg].real, z[seg].imag, "o", color="k", ms=3, zorder=4)
 
         # Cp along the contour: offset along the outward normal, suction (Cp < 0) outside
-        from ..aero.panel import outward_node_normals
-
         n_out = outward_node_normals(z0)
         zc = z0 - CP_OFFSET_PER_UNIT * chord * frame.cp * n_out
         pts = np.stack([zc.real, zc.imag], axis=1)

@@ -1,7 +1,7 @@
 """Every parameter of the flutter model (paper §5–6) in one validated, frozen
 dataclass, and the geometry of the moving points and their rods.
 
-The defaults are the "paper" model of DESIGN.md: one moving point at knot 2
+The defaults are the "paper" model of docs/design.md: one moving point at knot 2
 of the paper-default airfoil, rods to the adjacent nodes (i = 1), E = m = ρ = 1,
 Δt = 0.01, p∞ = 0, the paper's pressure expression and tributary-length force.
 Every other reading of the paper is an option with its own name.
@@ -129,7 +129,7 @@ class FlutterConfig:
         f∞ assumes). See docs/paper_reproduction.md.
     dphi_sign : {+1, -1}
         Reading option: the sign of the dφ/dt term in the point's pressure
-        (+1 is the DESIGN.md reading, -ρ dφ/dt); the integer +1 or -1.
+        (+1 is the docs/design.md reading, -ρ dφ/dt); the integer +1 or -1.
     speed : {"gamma", "velocity"}
         Reading option: |u(ξ)| as the nodal sheet strength |γ| (default) or as
         |V(ξ)| of eq. (7) taken at the sheet itself (the principal value, the
@@ -144,7 +144,7 @@ class FlutterConfig:
         ends, or the fixed normal of the undeformed airfoil at ξ*.
     aero : {"quasi_steady", "unsteady"}
         The flow model. "quasi_steady" (default) is the paper's: the panel
-        system re-solved for each geometry, no wake (DESIGN.md points 1-8).
+        system re-solved for each geometry, no wake (docs/design.md points 1-8).
         "unsteady" is :mod:`flutter_env.aero.unsteady`: a shed wake (Kelvin),
         the unsteady Kutta condition, the moving wall, fixed-point ∂φ/∂t.
     structure : {"segment", "typical_section"}

@@ -8,10 +8,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .._repr import short_repr
+
 __all__ = ["LinearModes", "modes_from_jacobian"]
 
 
 @dataclass
+@short_repr
 class LinearModes:
     """Eigen-analysis of the linearised one-step map at the equilibrium.
 

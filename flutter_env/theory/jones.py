@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import real_number
+from .._repr import short_repr
 from ..structure.section import SectionParameters
 
 __all__ = [
@@ -95,6 +96,7 @@ def _reduced_frequency(k) -> np.ndarray:
 
 
 @dataclass(frozen=True)
+@short_repr
 class JonesStateSpace:
     """ẋ = A x + B u, y = C x + D u for the typical section with Jones's aerodynamics.
 

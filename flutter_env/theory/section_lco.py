@@ -48,6 +48,7 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, root
 
 from .._checks import real_number
+from .._repr import short_repr
 from ..structure.section import SectionParameters
 from .jones import jones_eigenvalues, jones_state_space
 from .theodorsen import flutter_speed
@@ -76,6 +77,7 @@ _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(64)
 
 
 @dataclass(frozen=True)
+@short_repr
 class HarmonicBalanceLCO:
     """One harmonic-balance limit cycle.
 
@@ -116,6 +118,7 @@ class HarmonicBalanceLCO:
 
 
 @dataclass(frozen=True)
+@short_repr
 class LCOResult:
     """Outcome of one time integration (see the module docstring for the criteria).
 
@@ -179,6 +182,7 @@ class LCOResult:
 
 
 @dataclass(frozen=True)
+@short_repr
 class LCOSweep:
     """A continuation in U/U_F: each point starts from the previous point's final state.
 

@@ -44,6 +44,7 @@ from scipy.optimize import brentq, linear_sum_assignment
 from scipy.special import hankel2, hankel2e
 
 from .._checks import real_number
+from .._repr import short_repr
 from ..structure.section import SectionParameters
 from .jones import _reduced_frequency, jones_circulation_function, jones_eigenvalues
 
@@ -163,6 +164,7 @@ def aerodynamic_matrix(k: float, a: float, circulation=theodorsen_function) -> n
 
 
 @dataclass(frozen=True)
+@short_repr
 class FlutterResult:
     """The flutter point and the damping and frequency curves behind it.
 

@@ -16,6 +16,7 @@ from ...errors import SimulationError
 from ...models import FlutterConfig, FlutterModel, ModelState
 from ...models.config import DT_MIN, PHYSICAL_RANGES, PRESSURE_MODELS, SOLVERS
 from ..base import choice, flag, interval
+from ..rendering import Frame, FrameRenderer, pressure_coefficient
 from . import control as ctl
 
 __all__ = [
@@ -84,7 +85,7 @@ class AirfoilFlutterEnv(gym.Env):
     rods between fixed neighbouring nodes; the quasi-steady panel flow loads it
     with the paper's pressure p = ρ(|u|²/2 - dφ/dt + f∞) and the panel system is
     re-solved for the deformed contour at every leapfrog step Δt (paper §5–6,
-    the "paper" model of DESIGN.md). Left alone the point flutters: the
+    the "paper" model of docs/design.md). Left alone the point flutters: the
     equilibrium is an unstable focus and the motion grows into a limit cycle.
     The agent acts on each moving point, and is rewarded for the total lift
     L(t) (paper eqs. 25–26) relative to the steady lift of the undeformed
@@ -700,8 +701,6 @@ class AirfoilFlutterEnv(gym.Env):
         if self.model is None:
             raise ResetNeeded("call reset() before render()")
         if self._renderer is None:
-            from ..rendering import FrameRenderer
-
             self._renderer = FrameRenderer(
                 self.render_width,
                 self.render_height,
@@ -764,8 +763,6 @@ class AirfoilFlutterEnv(gym.Env):
         self._hist_lift.append(float(lift))
 
     def _frame(self):
-        from ..rendering import Frame, pressure_coefficient
-
         model, st = self.model, self.model.state
         magnified = self.op.xi_star + self.render_magnification * (st.xi - self.op.xi_star)
         return Frame(

@@ -43,6 +43,7 @@ Truncation by ``max_episode_steps`` (the registered 400, passed by
 from __future__ import annotations
 
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
@@ -302,8 +303,6 @@ class AirfoilFlutterVectorEnv(VectorEnv):
 
     def step(self, actions):
         if not self._was_reset:
-            from gymnasium.error import ResetNeeded
-
             raise ResetNeeded("call reset() before step()")
         N, S, k = self.num_envs, self.substeps, self.k
         c, F, _ = self._controls(actions)

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..._repr import short_repr
 from ..._status import STATUS_OK
 from ...errors import SimulationError
 from ...models import FlutterConfig, FlutterModel
@@ -35,6 +36,7 @@ __all__ = [
 
 
 @dataclass(frozen=True)
+@short_repr
 class ReferenceCycle:
     """The static equilibrium and the uncontrolled limit cycle of one configuration:
     the reference of the v1 envs' rewards, observations and starts.
@@ -80,6 +82,7 @@ _REFERENCES: dict = {}
 
 
 @dataclass(frozen=True)
+@short_repr
 class StaticReference:
     """The static equilibrium of one configuration (:meth:`UnsteadyFlutterModel.equilibrium`):
     its lift (L0 of the reward), (h, α), points, and the segment's normal stiffness there;

@@ -1,6 +1,6 @@
 """The elastic airfoil segment of paper §5–6: rod tension, the Cauchy–Lagrange
 load, the leapfrog integrator (eqs. 17–22) and the lift history (eqs. 25–26),
-as fixed by DESIGN.md ("paper" model, points 1–8).
+as fixed by docs/design.md ("paper" model, points 1–8).
 
 Time stepping. The state at t_n holds ξ_n, the half-step velocity
 v_{n-1/2} = (ξ_n - ξ_{n-1}) / Δt (0 at t = 0) and the flow about the geometry
@@ -29,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._checks import MAX_STEPS_PER_CALL
+from ..._repr import short_repr
 from ...aero.engines import DenseEngine, principal_value_speed
 from ...aero.kernels import paper_constant
 from ...aero.lowrank import FastEngine
@@ -71,6 +72,7 @@ class ModelState:
 
 
 @dataclass
+@short_repr
 class Trajectory:
     """A recorded run. Arrays have one row per recorded time.
 
@@ -158,7 +160,7 @@ class QuasiSteadyModel(FlutterModel, family="quasi_steady"):
         return self.segment.rod_energy(xi)
 
     def pressure(self, nodes, gamma, dphi_dt_points, v_half) -> np.ndarray:
-        """Pressure at each moving point (DESIGN.md point 3, or "bernoulli")."""
+        """Pressure at each moving point (docs/design.md point 3, or "bernoulli")."""
         cfg = self.config
         if cfg.speed == "gamma":
             speed = np.abs(gamma[self.moving])
@@ -174,7 +176,7 @@ class QuasiSteadyModel(FlutterModel, family="quasi_steady"):
         return cfg.p_inf + cfg.rho * (0.5 * cfg.U_inf**2 - 0.5 * speed**2 - cfg.dphi_sign * dphi_partial)
 
     def aero_force(self, nodes, gamma, dphi_dt_points, v_half) -> np.ndarray:
-        """F_dyn = p · n_in · ℓ (DESIGN.md point 4)."""
+        """F_dyn = p · n_in · ℓ (docs/design.md point 4)."""
         n_in, ell = self._segment_geometry(nodes)
         return self.pressure(nodes, gamma, dphi_dt_points, v_half) * n_in * ell
 
@@ -189,7 +191,7 @@ class QuasiSteadyModel(FlutterModel, family="quasi_steady"):
     # -- lift -----------------------------------------------------------------
 
     def lift_of(self, nodes, gamma, dphi_dt_nodes) -> float:
-        """L = ρ ∮ (|u|²/2 - dφ/dt) n_L ds (DESIGN.md point 7), trapezoidal in
+        """L = ρ ∮ (|u|²/2 - dφ/dt) n_L ds (docs/design.md point 7), trapezoidal in
         the node values; n_L is the outward normal's component perpendicular to
         the free stream (n_y for α = 0): n_out ds = i dz on a clockwise contour."""
         f = 0.5 * gamma**2
@@ -526,6 +528,7 @@ class QuasiSteadyModel(FlutterModel, family="quasi_steady"):
 
 
 @dataclass
+@short_repr
 class Advance:
     """What :meth:`FlutterModel.advance` did: ``n_done`` steps, with per step
     (arrays of length n_done) the step index ``n``, time ``t``, ``xi``,

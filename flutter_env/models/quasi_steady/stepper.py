@@ -5,7 +5,7 @@ steps (every substep, every environment) in one call.
 (the N environments of the vector env, or N = 1 for :class:`FlutterModel`)
 on the fast engine's low-rank update (:mod:`flutter_env.aero.lowrank`), with the
 arithmetic of the model's Python step (:meth:`FlutterModel.step_python`,
-DESIGN.md points 1-8): rod force, the pressure at the point (paper or
+docs/design.md points 1-8): rod force, the pressure at the point (paper or
 Bernoulli reading), the tributary-length force, the commanded force and
 damping, leapfrog (eq. 22's half first step), the new contour, γ by the
 guarded Woodbury update, φ at the points and dφ/dt, the lift L(t) and the
@@ -51,16 +51,8 @@ from ..._status import (
     STATUS_NON_FINITE,
     STATUS_OK,
 )
-from ...aero.lowrank import (
-    backward_error,
-    capacitance_solve,
-    panel_columns,
-    paper_constant_real,
-    potential_pair_change,
-    refine,
-    scatter_potential_change,
-    update_matrices,
-)
+from ...aero.lowrank_potential import paper_constant_real, potential_pair_change, scatter_potential_change
+from ...aero.lowrank_update import backward_error, capacitance_solve, panel_columns, refine, update_matrices
 from ...structure.kernels import point_checks, set_nodes
 
 __all__ = [

@@ -54,6 +54,7 @@ import numpy as np
 import scipy.linalg
 from scipy.optimize import brentq, linear_sum_assignment
 
+from ..._repr import short_repr
 from ...errors import SimulationError
 from ...signals import matrix_pencil
 from ..config import FlutterConfig
@@ -198,6 +199,7 @@ def select_structural(mu: np.ndarray, participation: np.ndarray, n_structural: i
 
 
 @dataclass
+@short_repr
 class UnsteadyLinearModes(LinearModes):
     """:class:`~flutter_env.analysis.linear.LinearModes` of the unsteady model: its
     fields hold the **structural** modes only (module docstring), in the full state x
@@ -369,6 +371,7 @@ def mode_state(modes: UnsteadyLinearModes, amplitude: float, which: int = 0, pha
 
 
 @dataclass(frozen=True)
+@short_repr
 class SimulatedRate:
     """The growth rate and frequency of a mode measured by time simulation (:func:`simulated_rate`).
 
@@ -486,6 +489,7 @@ VERDICTS = ("flutter", "divergence", "stable", "neutral")
 
 
 @dataclass
+@short_repr
 class SpeedSweep:
     """Structural modes of one configuration over a U∞ grid (:func:`speed_sweep`).
 
@@ -641,6 +645,7 @@ def speed_sweep(
 
 
 @dataclass(frozen=True)
+@short_repr
 class HopfPoint:
     """A structural pair whose growth rate crosses zero (:func:`hopf_points`).
 

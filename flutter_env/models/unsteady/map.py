@@ -57,6 +57,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..._repr import short_repr
 from ...errors import SimulationError
 from . import fast as uf
 
@@ -304,6 +305,7 @@ def _write_one(layout: StateLayout, run, e: int, x: np.ndarray) -> None:
 
 
 @dataclass
+@short_repr
 class StaticEquilibrium:
     """The static equilibrium of an unsteady flutter model (:func:`static_equilibrium`).
 

@@ -2,7 +2,7 @@
 the paper's elastic segment, alone on the rigid airfoil or riding on a typical
 section, with the loads of :class:`~flutter_env.aero.unsteady.UnsteadyFlow`.
 
-Only the flow model changes against the quasi-steady model (DESIGN.md, "The
+Only the flow model changes against the quasi-steady model (docs/design.md, "The
 unsteady model"): the moving points hang on the same rods (point 2, with an
 optional pre-tension T0), carry the tributary-length load of point 4, are
 integrated by the same leapfrog (point 6) with the same control force
@@ -41,6 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._checks import MAX_STEPS_PER_CALL
+from ..._repr import short_repr
 from ...aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow, steady_loads
 from ...errors import SimulationError
 from ...structure.section import FixedBody, SectionBody
@@ -457,6 +458,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
 
 
 @dataclass
+@short_repr
 class UnsteadyAdvance:
     """What :meth:`UnsteadyFlutterModel.advance` did: ``n_done`` steps with, per step,
     the index ``n``, time ``t``, the points' ``xi``, ``v_half``, ``phi``, ``dphi_dt``
@@ -479,6 +481,7 @@ class UnsteadyAdvance:
 
 
 @dataclass
+@short_repr
 class UnsteadyTrajectory:
     """A recorded run of the unsteady model (:meth:`UnsteadyFlutterModel.simulate`):
     the fields of :class:`~flutter_env.models.quasi_steady.model.Trajectory` plus the section's q = (h, α), q̇."""

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..._checks import real_number
+from ..._repr import short_repr
 from ...aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow
 from ...geometry import Airfoil
 from ...structure.section import SectionBody, SectionParameters
@@ -34,6 +35,7 @@ __all__ = ["SectionModel", "SectionTrajectory"]
 
 
 @dataclass
+@short_repr
 class SectionTrajectory:
     """A recorded run: t, h (positive down), alpha (rad), their rates, lift and moment."""
 
