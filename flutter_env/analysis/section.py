@@ -19,6 +19,11 @@ UNSTEADY_MESSAGE = (
 )
 
 
+def _pk_keywords(method, speeds, speed_max, circulation) -> bool:
+    """Whether any keyword of the classical methods is given (the panel model takes none)."""
+    return method not in (None, "growth") or speeds is not None or speed_max is not None or circulation is not None
+
+
 def flutter_speed(
     params: SectionParameters,
     aero: str = "theodorsen",
@@ -40,7 +45,7 @@ def flutter_speed(
     if not isinstance(params, SectionParameters):
         raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
     if aero == "unsteady":
-        if method not in (None, "growth") or speeds is not None or speed_max is not None or circulation is not None:
+        if _pk_keywords(method, speeds, speed_max, circulation):
             raise ValueError(UNSTEADY_MESSAGE)
         return panel_flutter_speed(params)
     if aero not in METHODS:
@@ -82,7 +87,7 @@ def typical_section_flutter(
         a=a, x_alpha=x_alpha, r_alpha2=r_alpha2, sigma=sigma, mu=mu, zeta_h=zeta_h, zeta_alpha=zeta_alpha
     )
     if aero == "unsteady":
-        if method not in (None, "growth") or speeds is not None or speed_max is not None or circulation is not None:
+        if _pk_keywords(method, speeds, speed_max, circulation):
             raise ValueError(
                 "aero='unsteady' takes no method, speeds, speed_max or circulation (its U_F is the zero of "
                 "time-simulation growth rates); its options go to panel_section.panel_flutter_speed"
@@ -90,7 +95,7 @@ def typical_section_flutter(
         return panel_flutter_speed(params, **options)
     if options:
         raise TypeError(f"options {sorted(options)} apply to aero='unsteady' only, not aero={aero!r}")
-    return theory_flutter_speed(
+    return flutter_speed(
         params, aero, method=method, speeds=speeds, speed_max=speed_max, n_speeds=n_speeds, circulation=circulation
     )
 

@@ -44,7 +44,7 @@ from ..errors import SimulationError
 from ..structure.segment import Segment
 from .config import FlutterConfig
 
-__all__ = ["FlutterModel", "SimulationError", "failure_reason", "make_model", "resolve_config"]
+__all__ = ["FlutterModel", "SimulationError", "StepRecords", "failure_reason", "make_model", "resolve_config"]
 
 #: steps per compiled call in :meth:`FlutterModel.simulate` (progress granularity)
 SIMULATE_CHUNK = 2000
@@ -197,3 +197,53 @@ def failure_reason(text: str) -> str:
     if "pitch left" in text:
         return "pitch_range"
     return "simulation_error"
+
+
+class StepRecords:
+    """Per-step records of an advance, collected from a compiled run's arrays (its
+    environment 0) or from single states, then concatenated into columns.
+
+    ``COLUMNS``: (record name, the run's array, the state's attribute, the empty column's
+    shape and dtype) of each recorded quantity after the step index ``n``; a family adds
+    its own (the section's q, q̇).
+    """
+
+    COLUMNS = (
+        ("xi", "rec_xi", "xi", (0, 0), complex),
+        ("v_half", "rec_v", "v_half", (0, 0), complex),
+        ("phi", "rec_phi", "phi_points", (0, 0), float),
+        ("dphi_dt", "rec_dphi", "dphi_dt_points", (0, 0), float),
+        ("lift", "rec_lift", "lift", (0,), float),
+    )
+
+    def __init__(self, dt: float):
+        self.dt = dt
+        self.parts = []
+
+    @property
+    def n_done(self) -> int:
+        return sum(p[0].size for p in self.parts)
+
+    def add_run(self, run, nd: int) -> None:
+        """The last ``nd`` steps of environment 0 of a compiled run."""
+        if nd:
+            n_end = int(run.nstep[0])
+            n = np.arange(n_end - nd + 1, n_end + 1)
+            self.parts.append((n, *(getattr(run, arr)[0, :nd].copy() for _, arr, _, _, _ in self.COLUMNS)))
+
+    def add_state(self, st) -> None:
+        """One state (its step index ``n`` and the recorded attributes)."""
+        self.parts.append(
+            (np.array([st.n]), *(np.asarray(getattr(st, attr))[None].copy() for _, _, attr, _, _ in self.COLUMNS))
+        )
+
+    def extend(self, res) -> None:
+        """The steps of another advance's result."""
+        if res.n_done:
+            self.parts.append((res.n, *(getattr(res, name) for name, _, _, _, _ in self.COLUMNS)))
+
+    def columns(self) -> list:
+        """[n, then one array per COLUMNS entry], each concatenated over the steps."""
+        if self.parts:
+            return [np.concatenate(c) for c in zip(*self.parts, strict=True)]
+        return [np.zeros(0, dtype=np.int64)] + [np.zeros(shape, dtype=dt) for *_, shape, dt in self.COLUMNS]

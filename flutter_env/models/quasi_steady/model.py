@@ -35,7 +35,7 @@ from ...aero.kernels import paper_constant
 from ...aero.lowrank import FastEngine
 from ...aero.panel import outward_node_normals
 from ...errors import SimulationError
-from ..base import FlutterModel, failure_reason, resolve_config
+from ..base import FlutterModel, StepRecords, failure_reason, resolve_config
 from ..config import FlutterConfig
 from . import stepper
 
@@ -365,7 +365,7 @@ class QuasiSteadyModel(FlutterModel, family="quasi_steady"):
         while remaining > 0:
             run.run(remaining, active)
             nd = int(run.n_done[0])
-            rec.add(run, nd)
+            rec.add_run(run, nd)
             remaining -= nd
             code = int(run.status[0])
             if code == stepper.STATUS_OK:
@@ -555,53 +555,15 @@ class Advance:
     failed_state: ModelState | None
 
 
-class _Records:
+class _Records(StepRecords):
     """Per-step records of an advance, from the compiled stepper's arrays or from states."""
 
     def __init__(self, dt: float, compute_lift: bool = True):
-        self.parts = []
-        self.dt = dt
+        super().__init__(dt)
         self.compute_lift = compute_lift
 
-    def add(self, run, nd: int) -> None:
-        if nd:
-            n_end = int(run.nstep[0])
-            n = np.arange(n_end - nd + 1, n_end + 1)
-            self.parts.append(
-                (
-                    n,
-                    run.rec_xi[0, :nd].copy(),
-                    run.rec_v[0, :nd].copy(),
-                    run.rec_phi[0, :nd].copy(),
-                    run.rec_dphi[0, :nd].copy(),
-                    run.rec_lift[0, :nd].copy(),
-                )
-            )
-
-    def add_state(self, st: ModelState) -> None:
-        self.parts.append(
-            (
-                np.array([st.n]),
-                st.xi[None].copy(),
-                st.v_half[None].copy(),
-                st.phi_points[None].copy(),
-                st.dphi_dt_points[None].copy(),
-                np.array([st.lift]),
-            )
-        )
-
-    def extend(self, res: Advance) -> None:
-        if res.n_done:
-            self.parts.append((res.n, res.xi, res.v_half, res.phi, res.dphi_dt, res.lift))
-
     def result(self, status, reason, message, failed) -> Advance:
-        if self.parts:
-            n, xi, v, phi, dphi, lift = (np.concatenate(c) for c in zip(*self.parts, strict=True))
-        else:
-            n = np.zeros(0, dtype=np.int64)
-            xi = v = np.zeros((0, 0), dtype=complex)
-            phi = dphi = np.zeros((0, 0))
-            lift = np.zeros(0)
+        n, xi, v, phi, dphi, lift = self.columns()
         return Advance(
             n_done=int(n.size),
             n=n,

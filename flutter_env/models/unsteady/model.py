@@ -45,7 +45,7 @@ from ..._repr import short_repr
 from ...aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow, steady_loads
 from ...errors import SimulationError
 from ...structure.section import FixedBody, SectionBody
-from ..base import FlutterModel, failure_reason, resolve_config
+from ..base import FlutterModel, StepRecords, failure_reason, resolve_config
 from ..config import FlutterConfig
 from . import fast as uf
 from .map import OneStepMap, static_equilibrium
@@ -506,62 +506,16 @@ class UnsteadyTrajectory:
         return self.t.size
 
 
-class _UnsteadyRecords:
-    FIELDS = ("n", "xi", "v_half", "phi", "dphi_dt", "lift", "q", "qd")
+class _UnsteadyRecords(StepRecords):
+    """Per-step records of an advance, with the section's q and q̇."""
 
-    def __init__(self, dt: float):
-        self.dt = dt
-        self.parts = []
-
-    @property
-    def n_done(self) -> int:
-        return sum(p[0].size for p in self.parts)
-
-    def add_run(self, run, nd: int) -> None:
-        if nd:
-            n_end = int(run.nstep[0])
-            self.parts.append(
-                (
-                    np.arange(n_end - nd + 1, n_end + 1),
-                    run.rec_xi[0, :nd].copy(),
-                    run.rec_v[0, :nd].copy(),
-                    run.rec_phi[0, :nd].copy(),
-                    run.rec_dphi[0, :nd].copy(),
-                    run.rec_lift[0, :nd].copy(),
-                    run.rec_q[0, :nd].copy(),
-                    run.rec_qd[0, :nd].copy(),
-                )
-            )
-
-    def add_state(self, st: UnsteadyState) -> None:
-        self.parts.append(
-            (
-                np.array([st.n]),
-                st.xi[None].copy(),
-                st.v_half[None].copy(),
-                st.phi_points[None].copy(),
-                st.dphi_dt_points[None].copy(),
-                np.array([st.lift]),
-                st.q[None].copy(),
-                st.qd[None].copy(),
-            )
-        )
-
-    def extend(self, res: UnsteadyAdvance) -> None:
-        if res.n_done:
-            self.parts.append(tuple(getattr(res, f) for f in self.FIELDS))
+    COLUMNS = (
+        *StepRecords.COLUMNS,
+        ("q", "rec_q", "q", (0, 2), float),
+        ("qd", "rec_qd", "qd", (0, 2), float),
+    )
 
     def result(self, status, reason, message) -> UnsteadyAdvance:
-        if self.parts:
-            cols = [np.concatenate(c) for c in zip(*self.parts, strict=True)]
-        else:
-            cols = [
-                np.zeros(0, dtype=np.int64),
-                *(np.zeros((0, 0), complex),) * 2,
-                *(np.zeros((0, 0)),) * 2,
-                np.zeros(0),
-                np.zeros((0, 2)),
-                np.zeros((0, 2)),
-            ]
+        cols = self.columns()
         n = cols[0]
         return UnsteadyAdvance(n.size, n, n * self.dt, *cols[1:], status=status, reason=reason, message=message)
