@@ -19,6 +19,7 @@ from pathlib import Path
 import gymnasium as gym
 
 import flutter_env  # noqa: F401  (registers the ids)
+from flutter_env.errors import SimulationError
 
 from .errors import AgentError
 
@@ -65,6 +66,8 @@ def make_env(env_id: str, env_kwargs: dict | None = None) -> gym.Env:
         raise AgentError(f"env_kwargs {kwargs!r} do not fit {env_id!r}: {exc}") from None
     except ValueError as exc:  # a bad value: the env's own message names it
         raise AgentError(f"env_kwargs for {env_id!r}: {exc}") from None
+    except SimulationError as exc:  # a configuration without a model to run (e.g. no static equilibrium)
+        raise AgentError(f"env_kwargs for {env_id!r} give no environment to run: {exc}") from None
 
 
 def parse_env_kwargs(text: str, flag: str = "--env-kwargs") -> dict:
@@ -91,9 +94,24 @@ def nonnegative_int(text: str) -> int:
 
 def positive_int(text: str) -> int:
     """argparse type: an integer >= 1."""
-    value = nonnegative_int(text)
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}") from None
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+#: The largest seed: numpy's and stable-baselines3's seeds are 32-bit.
+MAX_SEED = 2**32 - 1
+
+
+def seed_int(text: str) -> int:
+    """argparse type: a seed, an integer in [0, 2^32 - 1]."""
+    value = nonnegative_int(text)
+    if value > MAX_SEED:
+        raise argparse.ArgumentTypeError(f"must be an integer in [0, {MAX_SEED}] (a 32-bit seed), got {text!r}")
     return value
 
 
@@ -119,6 +137,8 @@ def check_writable_folder(path, flag: str) -> Path:
     existing = p
     while not existing.exists():
         existing = existing.parent
+    if not existing.is_dir():
+        raise AgentError(f"{flag} {str(p)!r} cannot be made: {str(existing)!r} is a file, not a folder")
     if not os.access(existing, os.W_OK | os.X_OK):
         raise AgentError(f"{flag} {str(p)!r} cannot be written (no write access to {str(existing)!r})")
     return p

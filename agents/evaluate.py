@@ -31,6 +31,7 @@ from .common import (
     check_writable,
     make_env,
     nonnegative_int,
+    seed_int,
     parse_env_kwargs,
     positive_int,
 )
@@ -275,7 +276,7 @@ def main(argv=None) -> int:
         "--policy", default="uncontrolled", help="uncontrolled | random | constant:<v> | feedback:<gains> | ppo:<path>"
     )
     ap.add_argument("--episodes", type=positive_int, default=20)
-    ap.add_argument("--seed", type=nonnegative_int, default=0, help="seed of the first episode (>= 0)")
+    ap.add_argument("--seed", type=seed_int, default=0, help="seed of the first episode (>= 0)")
     ap.add_argument("--json", help="write the results here")
     ap.add_argument("--plot", help="write a PNG of the first episodes here")
     ap.add_argument("--env-kwargs", default="{}", help="JSON dict of keyword arguments for gym.make")

@@ -23,7 +23,7 @@ from pathlib import Path
 from flutter_env.analysis import map_points
 from flutter_env.analysis.parallel import scheduler_executor
 
-from .common import check_env_id, check_writable_folder, nonnegative_int, positive_int
+from .common import check_env_id, check_writable_folder, nonnegative_int, positive_int, seed_int
 from .errors import AgentError
 from .evaluate import add_executor_arguments, evaluate
 
@@ -125,7 +125,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--env", nargs="+", default=[k for k in CONSTANTS if k.endswith("-v0")])
     ap.add_argument("--episodes", type=positive_int, default=2)
-    ap.add_argument("--seed", type=nonnegative_int, default=1000)
+    ap.add_argument("--seed", type=seed_int, default=1000)
     ap.add_argument("--out", default="agents/results/search.json")
     ap.add_argument("--max-steps", type=positive_int, default=None, help="episode length (default: the registered)")
     add_executor_arguments(ap)

@@ -39,7 +39,9 @@ from .common import (
     check_env_id,
     check_writable_folder,
     make_env,
+    MAX_SEED,
     nonnegative_int,
+    seed_int,
     positive_int,
 )
 from .errors import AgentError
@@ -225,8 +227,8 @@ def train(
     from stable_baselines3.common.vec_env import VecNormalize
 
     check_env_id(env_id)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise AgentError(f"seed must be an integer >= 0, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
+        raise AgentError(f"seed must be an integer in [0, {MAX_SEED}] (a 32-bit seed), got {seed!r}")
     hp = load_hyperparams(config_path, env_id)
     if training_config is None:
         beside = Path(config_path).with_name("training.yml")
@@ -413,7 +415,7 @@ def main(argv=None) -> int:
         default=None,
         help="agents.train's options YAML (default: training.yml beside --config, else the shipped one)",
     )
-    ap.add_argument("--seed", type=nonnegative_int, default=0)
+    ap.add_argument("--seed", type=seed_int, default=0)
     ap.add_argument("--timesteps", type=positive_int, default=None, help="override n_timesteps of the config")
     ap.add_argument("--out", default=None, help="run folder (default runs/<env>_seed<S>_<time>)")
     ap.add_argument("--resume", default=None, help="a checkpoint .zip to continue from")
@@ -431,7 +433,7 @@ def main(argv=None) -> int:
             argv=argv if argv is not None else sys.argv[1:],
             training_config=args.training_config,
         )
-    except AgentError as exc:
+    except (AgentError, ValueError, ImportError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     return 0

@@ -393,7 +393,7 @@ def test_training_bad_input(tmp_path):
         tr.train(DAMPING, config_path=cfg, out=str(tmp_path / "x"))
     with pytest.raises(AgentError, match=r"env_kwargs \{'bogus': 1\} do not fit 'AirfoilFlutter-v0'"):
         tr.train(DAMPING, out=str(tmp_path / "x"), overrides={"env_kwargs": {"bogus": 1}})
-    with pytest.raises(AgentError, match="seed must be an integer >= 0, got -1"):
+    with pytest.raises(AgentError, match=r"seed must be an integer in \[0, 4294967295\] \(a 32-bit seed\), got -1"):
         tr.train(DAMPING, seed=-1, out=str(tmp_path / "x"))
     with pytest.raises(AgentError, match=r"\['frame_stack'\] are rl-zoo3 options that agents.train does not"):
         tr.train(DAMPING, out=str(tmp_path / "x"), overrides={"frame_stack": 4})

@@ -67,9 +67,10 @@ def test_reference_cycle_is_above_the_flutter_speed_only():
 
 
 def test_other_speeds_keep_the_nominal_observation_scaling():
-    """Below the flutter speed (U/U_F = 0.9) the env exists with the perturbation start and
-    the motion decays; its observations are scaled as the default env's (one policy, one
-    scaling), while its reward's L0 is its own static equilibrium's."""
+    """Below the flutter speed (U/U_F = 0.9) the env exists and the motion decays; its
+    observations are scaled as the default env's (one policy, one scaling), while its
+    reward's L0 is its own static equilibrium's. With no cycle, the attractor start is the
+    static equilibrium with a kick."""
     default = sf.SectionFlutterEnv()
     slow = sf.SectionFlutterEnv(U_ratio=0.9, start="perturbation")
     assert slow.ref is default.ref
@@ -80,8 +81,11 @@ def test_other_speeds_keep_the_nominal_observation_scaling():
     pitch = [slow.step(np.array([-1.0], dtype=np.float32))[4]["pitch"] for _ in range(300)]
     early, late = np.ptp(pitch[:60]), np.ptp(pitch[-60:])
     assert late < 0.5 * early
-    with pytest.raises(Exception, match="no oscillation|did not settle"):
-        sf.SectionFlutterEnv(U_ratio=0.9)  # no cycle to start on
+    # no cycle to start on: the attractor start is the equilibrium itself, kicked
+    attractor = sf.SectionFlutterEnv(U_ratio=0.9)
+    assert attractor.start_state == "equilibrium" and attractor.own.lift_eq == slow.own.lift_eq
+    obs, _ = attractor.reset(seed=3)
+    assert np.all(np.abs(obs) < attractor.observation_limit)
 
 
 @pytest.mark.parametrize("env_id", IDS)
@@ -177,7 +181,12 @@ def test_a_held_push_beyond_the_limit_is_the_pitch_limit_not_divergence():
     """Full-scale forcing at a = -1 pitches the section down (its step response overshoots
     the static state 1.6 degrees lower); with a 2.5-degree limit the run ends on the way.
     A static equilibrium exists under that push: "pitch_limit", not "divergence"."""
-    env = gym.make("AirfoilFlutterForcing-v1", pitch_limit=math.radians(2.5), start="perturbation")
+    env = gym.make(
+        "AirfoilFlutterForcing-v1",
+        pitch_limit=math.radians(2.5),
+        start="perturbation",
+        perturbation_range=(0.0, 0.01),  # (kicks must stay inside the limit; this test kicks by 0)
+    )
     env.reset(seed=0, options={"pitch_kick": 0.0})
     for _ in range(200):
         _, _, term, _, info = env.step(np.array([-1.0], dtype=np.float32))

@@ -85,6 +85,10 @@ from .wake import BodyWakeLayout, panel_potential, panel_velocity
 __all__ = ["Kinematics", "UnsteadyConfig", "UnsteadyFlow", "UnsteadyStep", "WAKE_MODELS", "steady_loads"]
 
 WAKE_MODELS = ("body", "inertial", "free")
+#: The fastest motion the flow accepts, in units of U∞: |ḣ|, b|α̇| and the wall's velocity.
+#: In one step (U∞Δt ≤ 0.1 b) the wall then moves at most a semichord; the validation's
+#: motions reach about U∞ (harmonic pitch of 0.5° at k = 1: 0.009 U∞).
+MOTION_LIMIT = 10.0
 
 
 @dataclass(frozen=True)
@@ -355,6 +359,7 @@ class UnsteadyFlow:
             v = getattr(kin, name)
             if not np.isfinite(v):
                 raise FlowError(f"kinematics.{name} must be finite, got {v!r}")
+        self._check_motion(kin, vz)
         # 1. convect the wake to t_{n+1} and make room for the new element
         verts, G, G_inf, m = self._convect(old, kin)
         if not (np.all(np.isfinite(verts)) and np.all(np.isfinite(G)) and np.isfinite(G_inf)):
@@ -376,6 +381,11 @@ class UnsteadyFlow:
         else:
             dphi = (phi - hist[0]) / dt
         p, F, M = self._loads(z, vz, kin, phi, dphi)
+        if not (np.all(np.isfinite(gamma)) and np.all(np.isfinite(phi)) and np.isfinite(F) and np.isfinite(M)):
+            raise FlowError(
+                f"the flow turned non-finite at t = {old.t + dt:.6g} (kinematics {kin!r}); the state is left at"
+                f" t = {old.t:.6g}"
+            )
         new = _State(
             t=old.t + dt,
             n=old.n + 1,
@@ -527,6 +537,32 @@ class UnsteadyFlow:
                 )
 
     # -- the solve ----------------------------------------------------------------------
+
+    def _check_motion(self, kin: Kinematics, vz) -> None:
+        """Refuse a motion the method cannot follow (before any work; the state unchanged):
+        the plunge and pitch velocities and the wall's own velocity at most
+        :data:`MOTION_LIMIT` U∞ (b|α̇| for the pitch rate), |α| ≤ π and |h| ≤ 1e6 b."""
+        cfg = self.config
+        limit = MOTION_LIMIT * cfg.U_inf
+        b = self.semichord
+        for name, value in (("h_dot", kin.h_dot), ("alpha_dot", kin.alpha_dot * b)):
+            if abs(value) > limit:
+                shown = value if name == "h_dot" else value / b
+                raise FlowError(
+                    f"kinematics.{name} = {shown!r} is beyond the method's range: |ḣ| and b|α̇| must be at most"
+                    f" {MOTION_LIMIT:g} U∞ = {limit:.6g} (the wall would move {MOTION_LIMIT:g} semichords per"
+                    " convective time)"
+                )
+        if abs(kin.alpha) > np.pi:
+            raise FlowError(f"kinematics.alpha = {kin.alpha!r} rad is beyond ±π")
+        if abs(kin.h) > 1e6 * b:
+            raise FlowError(f"kinematics.h = {kin.h!r} is beyond ±1e6 semichords")
+        vmax = float(np.max(np.abs(vz))) if vz.size else 0.0
+        if vmax > limit:
+            raise FlowError(
+                f"node_velocity reaches {vmax:.6g}, beyond {MOTION_LIMIT:g} U∞ = {limit:.6g}: a wall that fast is"
+                " beyond the method's range"
+            )
 
     def _onset(self, zc, kin: Kinematics):
         """W at points zc (body frame): the relative onset velocity of the rigid motion

@@ -44,6 +44,9 @@ from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 
 __all__ = ["map_points", "local_executor", "pool_obstacle", "process_context", "scheduler_executor"]
 
+#: Seconds a ``--scheduler`` address has to answer.
+CONNECT_TIMEOUT = 10.0
+
 
 def process_context():
     """The multiprocessing context of the default workers: "forkserver" where the
@@ -191,7 +194,13 @@ def scheduler_executor(address: str | None, workers: int | None = None):
         from distributed import Client
     except ImportError:
         raise ImportError("--scheduler needs Dask's distributed: pip install 'flutter-env[cluster]'") from None
-    client = Client(address)
+    try:
+        client = Client(address, timeout=CONNECT_TIMEOUT)
+    except (OSError, TimeoutError) as exc:
+        raise ValueError(
+            f"--scheduler {address!r}: no Dask scheduler answered within {CONNECT_TIMEOUT:g} s ({type(exc).__name__}:"
+            f" {exc})"
+        ) from None
     try:
         yield client.get_executor()
     finally:

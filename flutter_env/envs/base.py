@@ -22,7 +22,9 @@ __all__ = [
     "integer",
     "interval",
     "real_number",
+    "reset_mask",
     "stack_infos",
+    "vector_seeds",
 ]
 
 
@@ -120,3 +122,31 @@ def stack_infos(infos: list) -> dict:
         out[key] = arr
         out["_" + key] = mask
     return out
+
+
+def vector_seeds(seed, n: int) -> list:
+    """The per-env seeds of a vector env's ``reset(seed=...)``: None (every env unseeded),
+    an int s ≥ 0 (env j gets s + j) or a sequence of ``n`` ints ≥ 0 or None."""
+    if seed is None:
+        return [None] * n
+    if isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_)):
+        return [integer("seed", seed, low=0) + j for j in range(n)]
+    if isinstance(seed, (str, bytes)) or not hasattr(seed, "__len__"):
+        raise ValueError(f"seed must be None, an integer >= 0 or a sequence of {n} of them, got {seed!r}")
+    seeds = list(seed)
+    if len(seeds) != n:
+        raise ValueError(f"seed must be None, an integer >= 0 or a sequence of {n} of them, got {len(seeds)} seeds")
+    return [None if s is None else integer(f"seed[{j}]", s, low=0) for j, s in enumerate(seeds)]
+
+
+def reset_mask(mask, n: int) -> np.ndarray | None:
+    """A vector env's ``options["reset_mask"]``: None, or a boolean array of shape (n,)."""
+    if mask is None:
+        return None
+    arr = np.asarray(mask)
+    if arr.dtype != bool or arr.shape != (n,):
+        raise ValueError(
+            f"options['reset_mask'] must be a boolean array of shape ({n},), got {mask!r}"
+            f" (dtype {arr.dtype}, shape {arr.shape})"
+        )
+    return arr

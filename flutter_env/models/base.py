@@ -48,6 +48,8 @@ __all__ = ["FlutterModel", "SimulationError", "StepRecords", "failure_reason", "
 
 #: steps per compiled call in :meth:`FlutterModel.simulate` (progress granularity)
 SIMULATE_CHUNK = 2000
+#: the largest commanded force on a point, in units of the rods' unit-strain tension E + T0
+FORCE_LIMIT = 1e6
 
 
 def resolve_config(config, overrides) -> FlutterConfig:
@@ -119,6 +121,26 @@ class FlutterModel:
         if res.status != "ok":
             raise SimulationError(res.message)
         return self.state
+
+    def _bound_controls(self, c: np.ndarray, f) -> None:
+        """Refuse controls the leapfrog cannot integrate: a damping above 2m/Δt (the
+        time-centred damper v ← v(1 - h)/(1 + h), h = cΔt/2m, would reverse the velocity
+        every step instead of damping it) or a force beyond :data:`FORCE_LIMIT` times the rods'
+        unit-strain tension (it would tear a point from its rods in one step)."""
+        cfg = self.config
+        c_max = 2.0 * cfg.mass / cfg.dt
+        if np.any(c > c_max):
+            raise ValueError(
+                f"damping {float(np.max(c)):.6g} exceeds 2·mass/dt = {c_max:.6g}: the time-centred damper would"
+                " reverse the points' velocity every step"
+            )
+        if f is not None:
+            f_max = FORCE_LIMIT * (cfg.E + (cfg.pretension if cfg.aero == "unsteady" else 0.0))
+            if np.any(np.abs(f) > f_max):
+                raise ValueError(
+                    f"force {complex(f[int(np.argmax(np.abs(f)))])!r} exceeds {f_max:.6g} in magnitude"
+                    f" ({FORCE_LIMIT:g} times the rods' unit-strain tension E + pretension)"
+                )
 
     def _simulation_steps(self, T, record_every, on_failure) -> int:
         """The checked arguments of :meth:`simulate`: its number of steps."""

@@ -49,6 +49,7 @@ from gymnasium.vector.utils import batch_space
 
 from ...models.quasi_steady import ModelState
 from ...models.quasi_steady import stepper as stp
+from ..base import reset_mask, vector_seeds
 from . import control as ctl
 from .env import DEFAULT_MAX_EPISODE_STEPS, AirfoilFlutterEnv
 
@@ -134,14 +135,7 @@ class AirfoilFlutterVectorEnv(VectorEnv):
     # -- reset ----------------------------------------------------------------------
 
     def _seeds(self, seed):
-        if seed is None:
-            return [None] * self.num_envs
-        if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            return [int(seed) + j for j in range(self.num_envs)]
-        seeds = list(seed)
-        if len(seeds) != self.num_envs:
-            raise ValueError(f"seed must be None, an int or a list of {self.num_envs} seeds, got {seed!r}")
-        return seeds
+        return vector_seeds(seed, self.num_envs)
 
     def _stepper(self, model):
         """The compiled stepper's arrays for the N envs (None: not supported)."""
@@ -231,12 +225,10 @@ class AirfoilFlutterVectorEnv(VectorEnv):
         seeds = self._seeds(seed)
         if isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
             super().reset(seed=int(seed))
+        mask = reset_mask(mask, self.num_envs)
         if mask is None:
             idx = range(self.num_envs)
         else:
-            mask = np.asarray(mask, dtype=bool)
-            if mask.shape != (self.num_envs,):
-                raise ValueError(f"options['reset_mask'] must have shape ({self.num_envs},), got {mask.shape}")
             if not self._was_reset and not mask.all():
                 raise ValueError("the first reset must reset every env (reset_mask all True)")
             idx = np.flatnonzero(mask).tolist()

@@ -11,15 +11,17 @@ from __future__ import annotations
 
 import math
 
-from ..._checks import real_number
+from ..._checks import integer, real_number
 from ..._status import STATUS_BOUND, STATUS_COLLAPSE, STATUS_NON_FINITE, STATUS_PITCH
 from ...models import FlutterConfig
 from ...structure.actuator import TrailingEdgeSegment, segment_airfoil
 from ...structure.section import SectionParameters
 
 __all__ = [
+    "ARGUMENT_RANGES",
     "DEFAULT_U_RATIO",
     "V1_FLUTTER_SPEED",
+    "check_arguments",
     "v1_config",
 ]
 
@@ -91,11 +93,14 @@ def v1_config(
     segment at U∞ = 1, U_star = U_ratio · ``flutter_speed`` (U/(b ω_α))."""
     U_ratio = real_number("U_ratio", U_ratio, low=0.1, high=5.0)
     flutter_speed = real_number("flutter_speed", flutter_speed, positive=True, high=50.0)
+    beta_alpha = real_number("beta_alpha", beta_alpha, low=-1e6, high=1e6)
+    alpha0 = real_number("alpha0", alpha0, low=-0.5, high=0.5)
+    n_panels = integer("n_panels", n_panels, low=6, high=MAX_N_PANELS)
     af, moving = segment_airfoil("0012", chord=2.0, n_panels=n_panels, segment=segment)
     seg = segment if segment is not None else TrailingEdgeSegment()
     section = model_options.pop("section", None)
     if section is None:
-        section = SectionParameters.lee_price_wong(beta_alpha=float(beta_alpha), alpha0=float(alpha0))
+        section = SectionParameters.lee_price_wong(beta_alpha=beta_alpha, alpha0=alpha0)
     kw = dict(
         airfoil=af,
         moving_nodes=moving,
@@ -112,3 +117,105 @@ def v1_config(
     )
     kw.update(model_options)
     return FlutterConfig(**kw)
+
+
+#: The most panels of a v1 contour's cosine spacing (the compiled path factors (n+1)² matrices).
+MAX_N_PANELS = 400
+
+#: The accepted (low, high) of the v1 envs' numeric arguments, and why (measured where the
+#: reason is a measurement; docs/section_flutter.md).
+ARGUMENT_RANGES = {
+    "U_ratio": (
+        0.3,
+        1.5,
+        "outside it the observation box, scaled by the nominal cycle at 1.1, does not hold the uncontrolled"
+        " motion (measured: |obs| up to 18.9 at 0.1, 19 on the cycle at 2.0; 8.2 at 1.4)",
+    ),
+    "beta_alpha": (10.0, 1e3, "below 10 the uncontrolled cycle exceeds ±9° at U/U_F = 1.1 (±12° at β = 5)"),
+    "alpha0": (-0.1745, 0.1745, "±10°: the inviscid, attached-flow loads"),
+    "substeps": (1, 10_000, "a step of at most 10^4 substeps"),
+    "dt": (
+        0.01,
+        0.1,
+        "U∞Δt ≤ 0.1 b, the body wake's slot; at least 0.01 so that the reference cycle (about 830 time"
+        " units) stays below 10^5 steps",
+    ),
+    "n_panels": (
+        60,
+        MAX_N_PANELS,
+        "an even count: below 60 the segment's uniform patch is over half the contour and the compiled"
+        " path's low-rank update does not apply",
+    ),
+    "point_mass": (1e-3, 1e3, ""),
+    "rod_E": (1e-3, 1e3, ""),
+    "pretension": (
+        0.0,
+        1e3,
+        "> 0: straight rods without tension hold no stiffness against a normal displacement (measured:"
+        " with 0 the static branch folds at 12 % of the aerodynamic load)",
+    ),
+    "segment_damping": (0.0, 1e3, ""),
+    "c_max": (0.0, 1e3, "> 0"),
+    "F_max": (1e-4, 10.0, ""),
+    "amplitude_penalty": (0.0, 1e3, ""),
+    "control_cost_weight": (0.0, 1e3, ""),
+    "termination_penalty": (0.0, 1e6, ""),
+    "pitch_limit": (0.0, 0.5, "> 0, at most the model's range |α - α0| ≤ 0.5 rad"),
+    "action_rate_limit": (0.0, 2.0, "> 0"),
+    "action_delay": (0, 100, ""),
+    "observation_limit": (1.0, 1e6, "> 1"),
+}
+
+#: model_options the v1 envs set themselves, or need as they are, and why.
+FIXED_MODEL_OPTIONS = {
+    "aero": "the v1 envs are the unsteady model",
+    "structure": "the v1 envs are the typical section",
+    "airfoil": "the airfoil is meshed for the segment (n_panels, segment)",
+    "moving_nodes": "the moving points are the segment's",
+    "half_width": "the rods' panels are the segment's (segment=TrailingEdgeSegment(...))",
+    "U_inf": "the v1 envs are in units with U∞ = 1 (q∞c = 1 in the reward); the speed is U_ratio",
+    "U_star": "the speed is U_ratio (U/U_F)",
+    "dt": "an argument of the env",
+    "E": "the env's rod_E",
+    "mass": "the env's point_mass",
+    "pretension": "an argument of the env",
+    "solver": "the v1 envs run on the compiled path (solver='fast')",
+    "wake": "the v1 envs run on the body-frame wake (the compiled path's)",
+}
+
+
+def _ranged(name, value, kind=real_number, open_low=False):
+    low, high, why = ARGUMENT_RANGES[name]
+    if kind is integer:
+        return integer(name, value, low=low, high=high, why=why)
+    return real_number(name, value, low=low, high=high, low_open=open_low, why=why)
+
+
+def check_arguments(**args) -> dict:
+    """The v1 envs' arguments, checked before any work (type first, no coercion; then the
+    range of :data:`ARGUMENT_RANGES`): the values to use, or ValueError naming the argument."""
+    out = dict(args)
+    for name in ("U_ratio", "beta_alpha", "alpha0", "dt", "point_mass", "rod_E", "F_max", "segment_damping"):
+        out[name] = _ranged(name, args[name])
+    for name in ("amplitude_penalty", "control_cost_weight", "termination_penalty"):
+        out[name] = _ranged(name, args[name])
+    for name in ("pretension", "c_max", "pitch_limit", "observation_limit"):
+        out[name] = _ranged(name, args[name], open_low=True)
+    for name in ("substeps", "n_panels", "action_delay"):
+        out[name] = _ranged(name, args[name], kind=integer)
+    if out["n_panels"] % 2:
+        raise ValueError(
+            f"n_panels must be an even integer (each surface gets n_panels/2 panels), got {args['n_panels']!r}"
+        )
+    if args["action_rate_limit"] is not None:
+        out["action_rate_limit"] = _ranged("action_rate_limit", args["action_rate_limit"], open_low=True)
+    if args["segment"] is not None and not isinstance(args["segment"], TrailingEdgeSegment):
+        raise ValueError(f"segment must be a TrailingEdgeSegment, got {args['segment']!r}")
+    opts = args["model_options"]
+    if opts is not None:
+        if not isinstance(opts, dict):
+            raise ValueError(f"model_options must be a dict of FlutterConfig fields, got {opts!r}")
+        fixed = sorted(set(opts) & set(FIXED_MODEL_OPTIONS))
+        if fixed:
+            raise ValueError(f"model_options {fixed!r} cannot be set: {FIXED_MODEL_OPTIONS[fixed[0]]}")
+    return out

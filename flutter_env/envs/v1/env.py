@@ -24,13 +24,13 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from ..._checks import integer, real_number
+from ..._checks import real_number
 from ...errors import SimulationError
 from ...models import FlutterModel
 from ...models.unsteady import fast as uf
 from ...structure.actuator import TrailingEdgeSegment
 from ..base import check_action, choice
-from .batch import Batch, StepResult, snapshot
+from .batch import Batch, StepResult, restore, snapshot
 from .config import (
     CONTROL_MODES,
     DEFAULT_ALPHA0,
@@ -49,9 +49,10 @@ from .config import (
     DEFAULT_U_RATIO,
     START_RULES,
     V1_FLUTTER_SPEED,
+    check_arguments,
     v1_config,
 )
-from .reference import reference_cycle, static_reference
+from .reference import NoCycleError, ReferenceCycle, reference_cycle, static_reference
 from .render import render_frame
 
 __all__ = ["SectionFlutterEnv"]
@@ -120,9 +121,14 @@ class SectionFlutterEnv(gym.Env):
 
     `start="attractor"` (default): a state of the uncontrolled limit cycle,
     drawn from the reference window (3 periods at every control step after 600
-    time units). `"perturbation"`: the static equilibrium with the pitch raised
-    by a draw from `perturbation_range` (rad), random sign; the cycle is
-    reached within about 300 time units.
+    time units). Below the flutter speed (U_ratio < 1, or where the uncontrolled
+    motion keeps no oscillation) the attractor is the static equilibrium itself,
+    and the start is the perturbation start (`env.unwrapped.start_state` says which:
+    "cycle" or "equilibrium"). `"perturbation"`: the static equilibrium with the pitch
+    raised by a draw from `perturbation_range` (rad), random sign; above U_F the cycle
+    is reached within about 300 time units. `reset(options={"pitch_kick": k})` starts
+    from the equilibrium kicked by k rad, |k| below the room the pitch limit leaves
+    (about 0.257 rad at the defaults).
 
     ## Episode End
 
@@ -138,16 +144,48 @@ class SectionFlutterEnv(gym.Env):
 
     ## Arguments
 
-    `control`, `U_ratio` (1.1, in [0.1, 5]), `beta_alpha` (40), `alpha0`
-    (3°, rad), `substeps` (20), `dt` (0.1), `n_panels` (120), `segment`
-    (TrailingEdgeSegment), `point_mass` (5), `rod_E` (0.5), `pretension`
-    (0.75), `segment_damping` (0.5), `c_max` (15), `F_max` (0.25),
-    `amplitude_penalty` (0), `control_cost_weight` (0), `termination_penalty`
-    (1), `pitch_limit` (15°, rad, ≤ 0.5), `action_rate_limit` (None),
-    `action_delay` (0), `start`, `perturbation_range` ((0.01, 0.08) rad),
-    `observation_limit` (10), `observation_noise` (0), `render_mode`,
-    `model_options` (further FlutterConfig fields). Bad values raise ValueError
-    naming the argument.
+    | Parameter | Default | Accepted | Meaning |
+    |---|---|---|---|
+    | `control` | `"damping"` | `"damping"`, `"forcing"` | the actuator (the two ids) |
+    | `U_ratio` | 1.1 | [0.3, 1.5] | U/U_F (note 1) |
+    | `beta_alpha` | 40 | [10, 1000] | cubic pitch spring β_α, rad⁻² (below 10 the cycle exceeds ±9°) |
+    | `alpha0` | 3° | ±10° (rad) | the pitch spring's zero |
+    | `substeps` | 20 | 1 to 10^4 | steps Δt per control step |
+    | `dt` | 0.1 | [0.01, 0.1] | Δt: U∞Δt ≤ 0.1 b (the wake's slot); ≥ 0.01 keeps the reference below 10^5 steps |
+    | `n_panels` | 120 | even, [60, 400] | cosine-spaced panels before the segment's patch (the contour: 102) |
+    | `segment` | `TrailingEdgeSegment()` | a TrailingEdgeSegment | the actuator's span, surfaces, rods |
+    | `point_mass` | 5 | [1e-3, 1e3] | mass of each moving point (within the section's μ) |
+    | `rod_E` | 0.5 | [1e-3, 1e3] | rod modulus |
+    | `pretension` | 0.75 | (0, 1e3] | rod pre-tension T0 (0: no normal stiffness, the statics fold) |
+    | `segment_damping` | 0.5 | [0, 1e3] | structural damping c_s per point |
+    | `c_max` | 15 | (0, 1e3] | largest controlled damping (c_max + c_s ≤ 2m/Δt) |
+    | `F_max` | 0.25 | [1e-4, 10] | largest actuator force (the displacement scale F_max/k_n; note 2) |
+    | `amplitude_penalty` | 0 | [0, 1e3] | w_A |
+    | `control_cost_weight` | 0 | [0, 1e3] | w_c |
+    | `termination_penalty` | 1 | [0, 1e6] | reward subtracted on termination |
+    | `pitch_limit` | 15° | (0, 0.5] rad | |α - α0| that ends an episode |
+    | `action_rate_limit` | None | (0, 2] | largest change of the applied action per step |
+    | `action_delay` | 0 | 0 to 100 | control steps of delay |
+    | `start` | `"attractor"` | `"attractor"`, `"perturbation"` | Starting State |
+    | `perturbation_range` | (0.01, 0.08) | low ≤ high, both below the kick room | pitch kick (rad) |
+    | `observation_limit` | 10 | (1, 1e6] | the observation box |
+    | `observation_noise` | 0 | [0, observation_limit] | Gaussian noise on the scaled observation |
+    | `render_mode` | None | None, `"rgb_array"` | |
+    | `model_options` | None | a dict | further FlutterConfig fields (e.g. `section`), not the env's own |
+
+    Every argument is checked before any work (type first: strings, booleans and None
+    are not numbers; then the range): a bad one raises ValueError naming it
+    (:data:`flutter_env.envs.v1.config.ARGUMENT_RANGES` has the ranges and reasons).
+
+    Note 1: the observations are scaled by the nominal cycle (U/U_F = 1.1) whatever the
+    env's speed, so that one policy sees one scaling. Over [0.3, 1.5] the uncontrolled
+    motion stays inside the box up to U/U_F = 1.4 (measured: largest |obs| 8.2 over 8
+    perturbation starts; 6.4 on the cycle); at 1.5 the cycle reaches 8.3 and two of three
+    perturbation transients cross ±10 (they end with "observation_limit"). Outside [0.3, 1.5]
+    the offsets from the nominal cycle alone leave the box (|obs| 18.9 at 0.1, 19 at 2.0).
+    Note 2: a configuration whose uncontrolled start states lie beyond 0.9 of the box
+    (e.g. F_max = 1e-4: the cycle's point motion over F_max/k_n reaches 121) is refused at
+    make, naming the scaling.
 
     ## Version History
 
@@ -186,28 +224,48 @@ class SectionFlutterEnv(gym.Env):
         model_options: dict | None = None,
         _batch: bool = True,
     ):
+        # every argument, before any work (config.check_arguments: type first, then range)
         choice("control", control, CONTROL_MODES)
         choice("start", start, START_RULES)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
-        if segment is not None and not isinstance(segment, TrailingEdgeSegment):
-            raise ValueError(f"segment must be a TrailingEdgeSegment, got {segment!r}")
-        if model_options is not None and not isinstance(model_options, dict):
-            raise ValueError(f"model_options must be a dict of FlutterConfig fields, got {model_options!r}")
+        a = check_arguments(
+            U_ratio=U_ratio,
+            beta_alpha=beta_alpha,
+            alpha0=alpha0,
+            substeps=substeps,
+            dt=dt,
+            n_panels=n_panels,
+            segment=segment,
+            point_mass=point_mass,
+            rod_E=rod_E,
+            pretension=pretension,
+            segment_damping=segment_damping,
+            c_max=c_max,
+            F_max=F_max,
+            amplitude_penalty=amplitude_penalty,
+            control_cost_weight=control_cost_weight,
+            termination_penalty=termination_penalty,
+            pitch_limit=pitch_limit,
+            action_rate_limit=action_rate_limit,
+            action_delay=action_delay,
+            observation_limit=observation_limit,
+            model_options=model_options,
+        )
         self.control = control
-        self.substeps = integer("substeps", substeps, low=1, high=10_000)
-        self.segment_damping = real_number("segment_damping", segment_damping, low=0.0, high=1e3)
-        self.c_max = real_number("c_max", c_max, positive=True, high=1e3)
-        self.F_max = real_number("F_max", F_max, positive=True, low=1e-4, high=10.0)
-        self.amplitude_penalty = real_number("amplitude_penalty", amplitude_penalty, low=0.0, high=1e3)
-        self.control_cost_weight = real_number("control_cost_weight", control_cost_weight, low=0.0, high=1e3)
-        self.termination_penalty = real_number("termination_penalty", termination_penalty, low=0.0, high=1e6)
-        self.pitch_limit = real_number("pitch_limit", pitch_limit, positive=True, high=uf.PITCH_RANGE)
-        if action_rate_limit is not None:
-            action_rate_limit = real_number("action_rate_limit", action_rate_limit, positive=True, high=2.0)
-        self.action_rate_limit = action_rate_limit
-        self.action_delay = integer("action_delay", action_delay, low=0, high=100)
+        self.substeps = a["substeps"]
+        self.segment_damping = a["segment_damping"]
+        self.c_max = a["c_max"]
+        self.F_max = a["F_max"]
+        self.amplitude_penalty = a["amplitude_penalty"]
+        self.control_cost_weight = a["control_cost_weight"]
+        self.termination_penalty = a["termination_penalty"]
+        self.pitch_limit = a["pitch_limit"]
+        self.action_rate_limit = a["action_rate_limit"]
+        self.action_delay = a["action_delay"]
         self.start = start
+        if isinstance(perturbation_range, (str, bytes)):
+            raise ValueError(f"perturbation_range must be a pair (low, high) in rad, got {perturbation_range!r}")
         try:
             lo, hi = perturbation_range
         except (TypeError, ValueError):
@@ -217,38 +275,50 @@ class SectionFlutterEnv(gym.Env):
         lo = real_number("perturbation_range[0]", lo, low=0.0, high=0.3)
         hi = real_number("perturbation_range[1]", hi, low=lo, high=0.3)
         self.perturbation_range = (lo, hi)
-        self.observation_limit = real_number("observation_limit", observation_limit, low=1.0, high=1e6, low_open=True)
+        self.observation_limit = a["observation_limit"]
         self.observation_noise = real_number(
             "observation_noise", observation_noise, low=0.0, high=self.observation_limit
         )
         self.render_mode = render_mode
+        if a["c_max"] + a["segment_damping"] > 2 * a["point_mass"] / a["dt"]:
+            raise ValueError(
+                f"c_max + segment_damping = {a['c_max'] + a['segment_damping']:g} exceeds 2m/Δt = "
+                f"{2 * a['point_mass'] / a['dt']:g}: the damper would reverse the velocity every step"
+            )
         self.config = v1_config(
-            U_ratio=U_ratio,
-            beta_alpha=beta_alpha,
-            alpha0=alpha0,
-            n_panels=n_panels,
-            dt=dt,
+            U_ratio=a["U_ratio"],
+            beta_alpha=a["beta_alpha"],
+            alpha0=a["alpha0"],
+            n_panels=a["n_panels"],
+            dt=a["dt"],
             segment=segment,
-            point_mass=point_mass,
-            rod_E=rod_E,
-            pretension=pretension,
+            point_mass=a["point_mass"],
+            rod_E=a["rod_E"],
+            pretension=a["pretension"],
             **(model_options or {}),
         )
-        if self.c_max + self.segment_damping > 2 * self.config.mass / self.config.dt:
-            raise ValueError(
-                f"c_max + segment_damping = {self.c_max + self.segment_damping:g} exceeds 2m/Δt = "
-                f"{2 * self.config.mass / self.config.dt:g}: the damper would reverse the velocity every step"
-            )
-        self.U_ratio = float(U_ratio)
+        self.U_ratio = a["U_ratio"]
         # the observation's reference (offsets, scales, the amplitude penalty's unit): the cycle at
         # the nominal U/U_F, whatever this env's U_ratio, so that one policy sees one scaling
         nominal = self.config.replace(U_star=DEFAULT_U_RATIO * V1_FLUTTER_SPEED)
         self.ref = reference_cycle(nominal, self.segment_damping, self.substeps)
-        # this env's own: the static equilibrium (L0) and, for the attractor start, its cycle
-        if start == "attractor":
-            self.own = reference_cycle(self.config, self.segment_damping, self.substeps)
-        else:
-            self.own = static_reference(self.config)
+        # this env's own: the static equilibrium (L0) and, for the attractor start, its cycle;
+        # below the flutter speed the motion decays and the attractor is the equilibrium itself
+        self.own = static_reference(self.config)
+        if start == "attractor" and self.U_ratio >= 1.0:  # (below U_F the motion decays: no run needed)
+            try:
+                self.own = reference_cycle(self.config, self.segment_damping, self.substeps)
+            except NoCycleError:
+                pass  # the start: the equilibrium with a pitch kick (Starting State)
+        self.start_state = "cycle" if isinstance(self.own, ReferenceCycle) else "equilibrium"
+        self.kick_room = kick_room = self.pitch_limit - abs(float(self.own.q_eq[1]) - self.config.section.alpha0)
+        kicked = start == "perturbation" or self.start_state == "equilibrium"
+        if kicked and self.perturbation_range[1] >= kick_room:
+            raise ValueError(
+                f"perturbation_range {self.perturbation_range!r} reaches the pitch limit: the static equilibrium"
+                f" is {abs(float(self.own.q_eq[1]) - self.config.section.alpha0):.4g} rad from α0 and pitch_limit"
+                f" is {self.pitch_limit:.4g} rad, so a kick must stay below {kick_room:.4g} rad"
+            )
         self.k = k = len(self.config.moving_nodes)
         self.n_points = k
         self.action_space = spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
@@ -275,6 +345,31 @@ class SectionFlutterEnv(gym.Env):
         self._needs_reset = True
         self._renderer = None
         self._hist = None
+        if self._batch is not None:
+            self.check_observation_box(self._batch.run)
+
+    def check_observation_box(self, run) -> None:
+        """Refuse a configuration whose uncontrolled start states are not inside the observation
+        box (their scaled observations beyond 0.9 of ``observation_limit``): every episode would
+        end at once. The states: the cycle's (the attractor start) or the static equilibrium's."""
+        snaps = list(self.own.snapshots) if self.start_state == "cycle" else []
+        if not snaps or self.start == "perturbation":
+            snaps.append(self._start_snapshot({"pitch_kick": 0.0}))
+        worst, where = 0.0, 0
+        for snap in snaps:
+            restore(run, 0, snap)
+            obs = np.abs(self.observation_of(run, 0))
+            if obs.max() > worst:
+                worst, where = float(obs.max()), int(np.argmax(obs))
+        limit = 0.9 * self.observation_limit
+        if worst > limit:
+            raise ValueError(
+                f"the uncontrolled start states' observation {where} reaches {worst:.4g}, beyond 0.9 of"
+                f" observation_limit = {self.observation_limit:g}: every episode would end at once. The"
+                " observations are scaled by the nominal cycle (U_ratio = 1.1) and F_max (the displacement"
+                f" scale F_max/k_n); here U_ratio = {self.U_ratio:g}, F_max = {self.F_max:g}: choose them"
+                " nearer the defaults or a larger observation_limit"
+            )
 
     # -- the pieces shared with the vector env ------------------------------------
 
@@ -294,10 +389,18 @@ class SectionFlutterEnv(gym.Env):
         if unknown:
             raise ValueError(f"reset options {unknown} are not known; known: ['pitch_kick']")
         ref = self.own
-        if "pitch_kick" not in opts and self.start == "attractor":
+        if "pitch_kick" not in opts and self.start_state == "cycle" and self.start == "attractor":
             return ref.snapshots[int(self.np_random.integers(len(ref.snapshots)))]
         if "pitch_kick" in opts:
-            kick = real_number("options['pitch_kick']", opts["pitch_kick"], low=-0.3, high=0.3)
+            kick = real_number(
+                "options['pitch_kick']",
+                opts["pitch_kick"],
+                low=-self.kick_room,
+                high=self.kick_room,
+                low_open=True,
+                high_open=True,
+                why=f"the start's pitch must lie within pitch_limit = {self.pitch_limit:.4g} rad of α0",
+            )
         else:
             kick = float(self.np_random.uniform(*self.perturbation_range)) * (
                 1.0 if self.np_random.random() < 0.5 else -1.0
@@ -405,7 +508,11 @@ class SectionFlutterEnv(gym.Env):
             "reward_control": ctl_term,
             "time": self._t,
             "U_ratio": self.U_ratio,
-            "episode_mean_lift_gain": (self._lift_sum / max(self._lift_count, 1) - ref.lift_eq) / qc,
+            # the time-mean over the substeps done so far; an episode stopped before its first
+            # substep has only the state it stopped at, whose gain this step reports too
+            "episode_mean_lift_gain": (self._lift_sum / self._lift_count - ref.lift_eq) / qc
+            if self._lift_count
+            else gain,
         }
         if terminated:
             info["termination_reason"] = reason

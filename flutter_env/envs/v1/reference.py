@@ -27,12 +27,18 @@ from .config import (
 )
 
 __all__ = [
+    "NoCycleError",
     "ReferenceCycle",
     "StaticReference",
     "measure_flutter_speed",
     "reference_cycle",
     "static_reference",
 ]
+
+
+class NoCycleError(SimulationError):
+    """The uncontrolled motion has no limit cycle to sample: it decays to the static
+    equilibrium (below the flutter speed) or keeps changing over the window."""
 
 
 @dataclass(frozen=True)
@@ -151,7 +157,7 @@ def reference_cycle(
     tail = slice(res.n_done // 2, None)
     w = crossing_frequency(res.t[tail], res.q[tail, 1])
     if not np.isfinite(w):
-        raise SimulationError(
+        raise NoCycleError(
             "the uncontrolled v1 run has no oscillation to sample (the section is below its flutter speed "
             f"or the cycle decayed): pitch {np.degrees(res.q[-1, 1]):.3g} deg at t = {res.t[-1]:.6g}"
         )
@@ -181,7 +187,7 @@ def reference_cycle(
     n_per = max(2, int(round(2 * math.pi / w / dt)))
     first, last = np.ptp(q[:n_per, 1]), np.ptp(q[-n_per:, 1])
     if not last >= 0.95 * first or last < 1e-5:
-        raise SimulationError(
+        raise NoCycleError(
             f"the uncontrolled v1 run has no oscillation to sample that keeps its amplitude: pitch range "
             f"{math.degrees(first):.3g} deg over the window's first period, {math.degrees(last):.3g} deg over its "
             f"last (U_star = {config.U_star:.4g}; below the flutter speed the motion decays)"

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+from gymnasium.error import ResetNeeded
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from ..._checks import integer
-from ..base import check_action, stack_infos
+from ..base import check_action, reset_mask, stack_infos, vector_seeds
 from .batch import Batch
 from .config import DEFAULT_MAX_EPISODE_STEPS
 from .env import SectionFlutterEnv
@@ -35,6 +36,7 @@ class SectionFlutterVectorEnv(VectorEnv):
         self.envs = [SectionFlutterEnv(**kwargs, _batch=False) for _ in range(self.num_envs)]
         e0 = self.envs[0]
         self.batch = Batch(e0.config, self.num_envs, e0.pitch_limit)
+        e0.check_observation_box(self.batch.run)
         self.single_action_space = e0.action_space
         self.single_observation_space = e0.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -42,6 +44,7 @@ class SectionFlutterVectorEnv(VectorEnv):
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)
         self._done = np.zeros(self.num_envs, dtype=bool)
         self._obs = np.zeros((self.num_envs,) + self.single_observation_space.shape, dtype=np.float32)
+        self._was_reset = False
 
     def _reset_envs(self, idx, seeds, options):
         infos = [None] * self.num_envs
@@ -58,21 +61,21 @@ class SectionFlutterVectorEnv(VectorEnv):
         return infos
 
     def reset(self, *, seed=None, options=None):
+        if options is not None and not isinstance(options, dict):
+            raise ValueError(f"options must be a dict, got {options!r}")
         options = {} if options is None else dict(options)
-        mask = options.pop("reset_mask", None)
-        idx = range(self.num_envs) if mask is None else np.flatnonzero(np.asarray(mask, dtype=bool))
-        if seed is None:
-            seeds = None
-        elif isinstance(seed, (int, np.integer)):
-            seeds = [int(seed) + j for j in range(self.num_envs)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != self.num_envs:
-                raise ValueError(f"seed must be an int or {self.num_envs} seeds, got {len(seeds)}")
+        mask = reset_mask(options.pop("reset_mask", None), self.num_envs)
+        seeds = vector_seeds(seed, self.num_envs)
+        if mask is not None and not self._was_reset and not mask.all():
+            raise ValueError("the first reset must reset every env (reset_mask all True)")
+        idx = range(self.num_envs) if mask is None else np.flatnonzero(mask)
         infos = self._reset_envs(idx, seeds, options or None)
+        self._was_reset = True
         return self._obs.copy(), stack_infos([infos[j] if j in set(idx) else None for j in range(self.num_envs)])
 
     def step(self, actions):
+        if not self._was_reset:
+            raise ResetNeeded("call reset() before step()")
         a = np.asarray(actions)
         shape = (self.num_envs,) + self.single_action_space.shape
         N = self.num_envs

@@ -292,6 +292,7 @@ class QuasiSteadyModel(FlutterModel, family="quasi_steady"):
             if c.shape != (self.k,) or not np.all(np.isfinite(c)) or np.any(c < 0):
                 raise ValueError(f"damping must be finite, >= 0, scalar or shape ({self.k},); got {damping!r}")
         f = None if force is None else self.segment.points(force, "force")
+        self._bound_controls(c, f)
         return c, f
 
     @property

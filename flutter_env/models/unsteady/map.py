@@ -414,6 +414,40 @@ def _rods_on_section(model, xi, q, f=None):
     return model._section_forces(xi, q, 0j, 0.0, np.zeros(model.k, dtype=complex), f)
 
 
+#: U∞Δt/b of the steps that evaluate the static loads (the body wake's slot bound). At rest
+#: the loads do not depend on Δt, but their rounding does: the steady circulation comes from
+#: Γ' = g0 + (1 - O(Δt)) Γ, and a shed rounding error δΓ enters ∂φ/∂t as δΓ/Δt, so the
+#: residual's noise grows like 1/Δt² (measured: 7e-13 of the section force at U∞Δt = 1e-3 b,
+#: 1.5e-11 at 1e-4 b, against Newton's 1e-12). Posed at this slot whatever the model's Δt, the
+#: equilibrium does not depend on the time step; its state vector is then taken at the
+#: model's own Δt (a fixed point of the model's map).
+STATIC_SLOT = 0.1
+#: Newton iterations a static solve may take in all (the homotopy included): the default
+#: segment and section need 10-20; a solve that needs more has left the model's regime
+#: (it is then ill-posed or folding), and stops with an EquilibriumError instead of running on.
+MAX_STATIC_ITERATIONS = 300
+#: States of a static solve the compiled path may hand to the dense reference (a refused
+#: low-rank update: the points far from rest). The default solves refuse none; a branch
+#: that needs more is leaving the model's range, and each dense state costs 10-50 ms.
+MAX_STATIC_FALLBACKS = 100
+#: The static problem at λ = 0 (the rods and springs alone) is singular when its Jacobian's
+#: condition number exceeds this: straight rods without pre-tension have no stiffness
+#: against a normal displacement at rest.
+SINGULAR_CONDITION = 1e12
+
+
+def _static_model(model):
+    """The model whose step evaluates the static loads: ``model`` itself when its U∞Δt is
+    :data:`STATIC_SLOT` b, else the same configuration at that step."""
+    cfg = model.config
+    if cfg.U_inf <= 0.0:
+        return model
+    dt_s = STATIC_SLOT * model.b / cfg.U_inf
+    if dt_s == cfg.dt:
+        return model
+    return type(model)(cfg.replace(dt=dt_s, stability_check="off"), compute_lift=False)
+
+
 def static_equilibrium(
     model,
     force=None,
@@ -436,7 +470,9 @@ def static_equilibrium(
     max_iter : int
         Newton iterations per homotopy step.
     step_map : OneStepMap, optional
-        A map of ``model`` to reuse.
+        A map of ``model`` to reuse (the final state vector is its fixed point; the loads
+        of the solve itself are evaluated at U∞Δt = :data:`STATIC_SLOT` b, so the
+        equilibrium does not depend on the model's Δt).
     guess : StaticEquilibrium, optional
         An equilibrium of a nearby configuration on the same branch (the previous
         speed of a sweep): Newton starts from its (ξ, q) at λ = 1, and the homotopy
@@ -447,11 +483,17 @@ def static_equilibrium(
     ------
     EquilibriumError
         When the branch folds or leaves the displacement bound before λ = 1
-        (static divergence), naming λ and the state.
+        (static divergence), naming λ and the state; when the rods and springs alone
+        are singular at rest; or when the solve takes more than
+        :data:`MAX_STATIC_ITERATIONS` Newton iterations.
     """
     _, f = model._controls(None, force)
     step_map = OneStepMap(model) if step_map is None else step_map
-    steady = _Steady(step_map, f)
+    static = _static_model(model)
+    static_map = step_map if static is model else OneStepMap(static, capacity=64)
+    steady = _Steady(static_map, f)
+    budget = [MAX_STATIC_ITERATIONS]
+    fallbacks0 = static_map.fallbacks
     k = model.k
     sec = model.section
     scales = _residual_scales(model)
@@ -473,6 +515,16 @@ def static_equilibrium(
                 out[r, 2 * k :] = _rods_on_section(model, xi, q, f) - model._elastic(q)
         return out
 
+    # Newton's acceptance per row: tol of the row's scale, or the rounding of the terms the
+    # row sums (the rods' tensions, with their lever arms on the section) where that is larger:
+    # the section's springs scale with U∞² and the rods' pre-tension does not, so at a small
+    # U∞ the section's rows cancel forces far larger than their scale
+    terms = 2.0 * (cfg.E + cfg.pretension) + np.abs(np.concatenate([f.real, f.imag]))
+    if sec:
+        rods = 2.0 * k * (cfg.E + cfg.pretension + float(np.max(np.abs(f), initial=0.0)))
+        terms = np.concatenate([terms, [rods, rods * 2.0 * model.b]])
+    accept = np.maximum(tol, 64.0 * np.finfo(float).eps * terms / scales)
+
     def residual(Y, lam):
         """(net forces / scales (N, m), their aerodynamic parts / scales, states)."""
         X, loads, secf = steady(Y)
@@ -485,16 +537,30 @@ def static_equilibrium(
     def newton(y, lam):
         """Newton at λ from y: (y, J, aero, X, iterations) or None when it fails."""
         for it in range(1, max_iter + 1):
+            budget[0] -= 1
+            if budget[0] < 0:
+                raise EquilibriumError(
+                    f"the static solve took more than {MAX_STATIC_ITERATIONS} Newton iterations (at λ = {lam:.6g}"
+                    " of the aerodynamic load) without converging: no regular equilibrium on the branch from the"
+                    " unloaded segment"
+                )
             Y = np.vstack([y, y + np.diag(h_y), y - np.diag(h_y)])
             try:
                 R, A, X = residual(Y, lam)
             except SimulationError:
                 return None
+            if static_map.fallbacks - fallbacks0 > MAX_STATIC_FALLBACKS:
+                raise EquilibriumError(
+                    f"the static solve left the compiled path's range (its low-rank update refused"
+                    f" {static_map.fallbacks - fallbacks0} states near λ = {lam:.6g} of the aerodynamic load: the"
+                    " points move far from their rest positions): no equilibrium within the model's range on the"
+                    " branch from the unloaded segment (static divergence)"
+                )
             J = (R[1 : m + 1] - R[m + 1 :]).T / (2 * h_y)
             r = R[0]
             if not np.all(np.isfinite(r)):
                 return None
-            if np.max(np.abs(r)) <= tol:
+            if np.all(np.abs(r) <= accept):
                 return y, J, A[0], X[0], it, float(np.max(np.abs(r)))
             try:
                 dy = np.linalg.solve(J, -r)
@@ -518,6 +584,13 @@ def static_equilibrium(
     if res is None:
         raise EquilibriumError("the rods (and springs) alone hold no equilibrium near the undeformed shape")
     y, J0, A, X, iters, r_final = res
+    cond0 = np.linalg.cond(J0[: 2 * k, : 2 * k])  # the points' block (the springs are never singular)
+    if not cond0 < SINGULAR_CONDITION:
+        raise EquilibriumError(
+            f"the rods and springs alone are singular at rest (condition number {cond0:.3g}): straight rods"
+            f" without pre-tension (pretension = {cfg.pretension:g}) hold no stiffness against a normal"
+            " displacement, so the static problem has no regular solution; give the rods a pre-tension > 0"
+        )
     sign0 = np.sign(np.linalg.det(J0))
     lam, dlam, path = 0.0, 0.25, [0.0]
     if guess is not None:
@@ -555,6 +628,8 @@ def static_equilibrium(
     xi = y[:k] + 1j * y[k : 2 * k]
     q = y[2 * k :] if sec else np.zeros(2)
     X = np.asarray(X)
+    if static is not model:  # the state at the model's own Δt: its map's fixed point
+        X = _Steady(step_map, f)(y[None])[0][0]
     lay = step_map.layout
     x1 = step_map(X, force=f)
     fp = float(np.max(np.abs(x1 - X) / _state_scales(model, lay)))

@@ -289,6 +289,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         f = np.zeros(self.k, dtype=complex) if force is None else np.broadcast_to(np.asarray(force, complex), (self.k,))
         if not np.all(np.isfinite(f)):
             raise ValueError(f"force must be finite, got {force!r}")
+        self._bound_controls(c, f)
         return np.array(c, dtype=float), np.array(f, dtype=complex)
 
     def _frame_force(self, st: UnsteadyState) -> np.ndarray:
