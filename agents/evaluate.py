@@ -30,10 +30,9 @@ from .common import (
     check_env_id,
     check_writable,
     make_env,
-    nonnegative_int,
-    seed_int,
     parse_env_kwargs,
     positive_int,
+    seed_int,
 )
 from .errors import AgentError
 from .policies import make_policy

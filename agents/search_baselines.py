@@ -23,7 +23,7 @@ from pathlib import Path
 from flutter_env.analysis import map_points
 from flutter_env.analysis.parallel import scheduler_executor
 
-from .common import check_env_id, check_writable_folder, nonnegative_int, positive_int, seed_int
+from .common import check_env_id, check_writable_folder, positive_int, seed_int
 from .errors import AgentError
 from .evaluate import add_executor_arguments, evaluate
 

@@ -36,13 +36,12 @@ import numpy as np
 from flutter_env.envs import make_sb3_vec_env
 
 from .common import (
+    MAX_SEED,
     check_env_id,
     check_writable_folder,
     make_env,
-    MAX_SEED,
-    nonnegative_int,
-    seed_int,
     positive_int,
+    seed_int,
 )
 from .errors import AgentError
 from .policies import ENV_ID_ATTRIBUTE, resolve_model_path
