@@ -13,6 +13,7 @@ import difflib
 import importlib
 import json
 import os
+import sys
 import warnings
 from pathlib import Path
 
@@ -54,9 +55,32 @@ def check_env_id(env_id: str) -> str:
     raise AgentError(f"unknown environment id {env_id!r}{hint} (flutter-env provides {', '.join(ours)})")
 
 
+#: Gymnasium's note when an older version of a registered id is made
+OUT_OF_DATE = r".*is out of date\. You should consider upgrading to version"
+_told: set = set()
+
+
+def quiet_version_notes() -> None:
+    """Gymnasium warns at every ``make`` of an id whose newer version is registered (v0 beside
+    v1): the commands say once what the versions are instead of repeating its warning."""
+    warnings.filterwarnings("ignore", message=OUT_OF_DATE, category=DeprecationWarning)
+
+
+def _version_note(env_id: str) -> None:
+    if env_id.endswith("-v0") and env_id not in _told and "PYTEST_CURRENT_TEST" not in os.environ:
+        _told.add(env_id)
+        print(
+            f"note: {env_id} is the paper's model, kept for its reproduction; -v1 is another model"
+            " (Gymnasium calls the older version out of date: CHANGELOG.md, 'Version policy')",
+            file=sys.stderr,
+        )
+
+
 def make_env(env_id: str, env_kwargs: dict | None = None) -> gym.Env:
     """``gym.make`` of a checked id; bad keyword arguments raise AgentError naming them."""
     check_env_id(env_id)
+    quiet_version_notes()
+    _version_note(env_id)
     kwargs = {} if env_kwargs is None else env_kwargs
     if not isinstance(kwargs, dict):
         raise AgentError(f"env_kwargs must be a dict of keyword arguments, got {kwargs!r}")

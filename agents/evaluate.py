@@ -193,7 +193,7 @@ def evaluate(
         for i, rec in enumerate(records):
             print(
                 f"  episode {i + 1:3d}/{episodes}: mean lift gain {rec['mean_lift_gain']:+.4e}"
-                f"  length {rec['length']}  LCO amplitude {rec['lco_amplitude']:.3g}",
+                f"  length {rec['length']}  LCO amplitude {_amplitude_text(env_id, rec['lco_amplitude'])}",
                 file=sys.stderr,
             )
     gains = mean_ci95([r["mean_lift_gain"] for r in records])
@@ -213,6 +213,14 @@ def evaluate(
         "wall_time_s": wall,
         "records": records,
     }
+
+
+def _amplitude_text(env_id: str, amplitude: float) -> str:
+    """The LCO amplitude with its unit: the section's pitch in degrees (v1, recorded in rad),
+    the segment's displacement in the model's lengths (v0)."""
+    if env_id.endswith("-v0"):
+        return f"{amplitude:.4g} (segment displacement, model lengths)"
+    return f"{np.degrees(amplitude):.3f} deg of pitch"
 
 
 def _matplotlib():
@@ -270,9 +278,12 @@ def add_executor_arguments(ap: argparse.ArgumentParser) -> None:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="flutter-env-evaluate", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--env", default="AirfoilFlutter-v0", help="environment id")
+    ap.add_argument("--env", default="AirfoilFlutter-v0", help="environment id (default: %(default)s)")
     ap.add_argument(
-        "--policy", default="uncontrolled", help="uncontrolled | random | constant:<v> | feedback:<gains> | ppo:<path>"
+        "--policy",
+        default="uncontrolled",
+        help="uncontrolled | random | constant:<v> | feedback:<gains> | lqr[:q_h,q_alpha,r] (v1) | ppo:<path>"
+        " | sac:<path> | td3:<path> (default: %(default)s)",
     )
     ap.add_argument("--episodes", type=positive_int, default=20)
     ap.add_argument("--seed", type=seed_int, default=0, help="seed of the first episode (>= 0)")
@@ -307,7 +318,8 @@ def main(argv=None) -> int:
         f"{result['env_id']}  policy {result['policy']}: mean lift gain {result['mean_lift_gain']:+.4e}"
         f" ± {result['ci95']:.2e} (95 % CI, {result['episodes']} episodes);"
         f" mean reward per step {result['mean_reward']:+.4e} ± {result['mean_reward_ci95']:.2e};"
-        f" LCO amplitude {result['lco_amplitude']:.4g}; actuator energy {result['actuator_energy']:.4g};"
+        f" LCO amplitude {_amplitude_text(result['env_id'], result['lco_amplitude'])};"
+        f" actuator energy {result['actuator_energy']:.4g};"
         f" mean length {result['episode_length']:.1f} steps"
     )
     if args.json:

@@ -33,6 +33,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from flutter_env._threads import apply_torch_default
 from flutter_env.envs import make_sb3_vec_env
 
 from .common import (
@@ -225,6 +226,8 @@ def train(
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback, EvalCallback
     from stable_baselines3.common.vec_env import VecNormalize
 
+    apply_torch_default()  # one intra-op thread for the small networks (flutter_env._threads)
+
     check_env_id(env_id)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
         raise AgentError(f"seed must be an integer in [0, {MAX_SEED}] (a 32-bit seed), got {seed!r}")
@@ -405,7 +408,7 @@ def train(
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="flutter-env-train", description=__doc__.split("\n\n")[0])
-    ap.add_argument("--env", default="AirfoilFlutter-v0")
+    ap.add_argument("--env", default="AirfoilFlutter-v0", help="environment id to train on (default: %(default)s)")
     ap.add_argument(
         "--config", default=str(DEFAULT_CONFIG), help="hyperparameters YAML keyed by env id (rl-zoo3's format)"
     )

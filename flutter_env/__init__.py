@@ -21,6 +21,10 @@ from gymnasium.envs.registration import register as _register
 from gymnasium.envs.registration import registry as _registry
 
 from . import _moved  # noqa: F401  (old module paths: DeprecationWarning, CHANGELOG.md)
+from ._cache import clear_cache
+from ._threads import apply_torch_default as _apply_torch_default
+from ._threads import configure_threads
+from ._threads import set_blas_default as _set_blas_default
 from .geometry import Airfoil, GeometryError
 
 __version__ = "0.2.0"
@@ -37,7 +41,14 @@ _LAZY = {
     "SectionFlutterVectorEnv": "flutter_env.envs.v1.vector",
 }
 
-__all__ = ["Airfoil", "GeometryError", "__version__", *_LAZY]
+__all__ = ["Airfoil", "GeometryError", "__version__", "clear_cache", "configure_threads", *_LAZY]
+
+# thread defaults (flutter_env._threads): BLAS to one thread (or the user's variable) for
+# this process and its workers, so results do not depend on where they are computed; torch
+# to one intra-op thread when it is already imported (rl-zoo3 imports the env's package after
+# torch): small policy networks beside the envs' own threads
+_set_blas_default()
+_apply_torch_default()
 
 
 def __getattr__(name):

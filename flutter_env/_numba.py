@@ -43,9 +43,13 @@ formatting (about 8 s of compile time in all).
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import os
+import sys
+import threading
+import time
 
 try:
     import numba
@@ -67,6 +71,8 @@ __all__ = [
     "set_threads",
     "get_threads",
     "compiled_signatures",
+    "compile_notice",
+    "first_call",
 ]
 
 #: Every module of the package that defines compiled kernels, relative to the package.
@@ -211,9 +217,17 @@ def _get_pool(workers: int):
     return _pool
 
 
+#: kernel -> the family its first call compiles (compile_notice), registered by the steppers
+KERNEL_FAMILIES: dict = {}
+
+
 def run_blocks(kernel, n_blocks: int, *args) -> None:
     """Call ``kernel(lo, hi, *args)`` over the blocks [0, n_blocks), split into
     contiguous ranges among :func:`get_threads` threads (this thread takes the first)."""
+    family = KERNEL_FAMILIES.get(kernel)
+    if family is not None and family not in _noticed:
+        with compile_notice(family):
+            kernel(0, 0, *args)  # (an empty range: compiles or loads the kernel, runs nothing)
     t = min(get_threads(), n_blocks)
     if t <= 1:
         kernel(0, n_blocks, *args)
@@ -231,3 +245,48 @@ def run_blocks(kernel, n_blocks: int, *args) -> None:
 def compiled_signatures(dispatcher) -> list:
     """The signatures a numba dispatcher has compiled (empty: it never ran compiled)."""
     return list(getattr(dispatcher, "signatures", []))
+
+
+#: Seconds a family's first compiled call may take before it says what it is doing.
+NOTICE_AFTER = 3.0
+#: Rough cold compile times on 2 cores (docs/benchmarks.md), for the message.
+COMPILE_ESTIMATES = {"quasi-steady model": "60 s", "unsteady model": "40 s", "panel update": "20 s"}
+_noticed: set = set()
+
+
+def first_call(family: str):
+    """``compile_notice(family)`` for the family's first call in this process, else nothing."""
+    return contextlib.nullcontext() if family in _noticed else compile_notice(family)
+
+
+@contextlib.contextmanager
+def compile_notice(family: str):
+    """Around the first compiled call of a kernel ``family`` in this process: when it takes
+    longer than :data:`NOTICE_AFTER` seconds (numba compiling, not loading its cache), say on
+    stderr what is happening, how long it takes and that it happens once; and when it is done."""
+    if family in _noticed:
+        yield
+        return
+    _noticed.add(family)
+    t0 = time.perf_counter()
+    said = []
+
+    def say():
+        said.append(True)
+        where = os.environ.get("NUMBA_CACHE_DIR") or "next to the package's modules"
+        print(
+            f"flutter-env: compiling the {family}'s kernels (numba, about"
+            f" {COMPILE_ESTIMATES.get(family, 'a minute')} on 2 cores; once: cached {where})...",
+            file=sys.stderr,
+            flush=True,
+        )
+
+    timer = threading.Timer(NOTICE_AFTER, say)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+        if said:
+            print(f"flutter-env: the {family}'s kernels are ready ({time.perf_counter() - t0:.0f} s)", file=sys.stderr)

@@ -466,6 +466,12 @@ def main(argv=None):
     jobs.sort(key=lambda j: 0 if j[0] == "linear" else -j[3]["T"])
 
     results = {}
+    # the kernels first, here: on a fresh install they compile once (a message says so) and
+    # the workers then load them from numba's cache instead of each compiling its own
+    t0 = time.time()
+    FlutterModel(base).simulate(10 * base.dt)
+    if time.time() - t0 > 3.0:
+        print(f"kernels ready ({time.time() - t0:.0f} s); running {len(jobs)} jobs", flush=True)
     with scheduler_executor(args.scheduler, args.workers) as executor:
         done = map_points(job_task, jobs, executor, workers=args.workers, desc=f"reproduce_paper: {len(jobs)} jobs")
     for kind, key, res in done:

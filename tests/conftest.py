@@ -37,27 +37,15 @@ def dask_executor():
     """A Dask LocalCluster of 2 worker processes (1 thread each) and its
     concurrent.futures executor, shared by the tests of this session.
 
-    The workers get this process's BLAS thread settings. Dask's nanny would pin them
-    to 1 thread, and when this process runs threaded BLAS (the variables unset), its
-    serial reference then sums in another order than the workers: the results differ
-    in the last bits (measured: 1e-15 on lift gains, and a root moved within its
-    tolerance). The same code, inputs and BLAS setup give the same numbers; that is
-    what the sweeps' tests compare."""
-    import os
-
-    import dask
+    Dask's own defaults, as a user gets them: its nanny pins every worker to one BLAS
+    thread, as the package's local workers and its serial path do (flutter_env._threads),
+    so the sweeps' tests can compare the executors exactly."""
     from distributed import Client, LocalCluster
 
-    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", {}))
-    for var in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
-        environ.pop(var, None)
-        if var in os.environ:
-            environ[var] = os.environ[var]
-    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
-        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
-        client = Client(cluster)
-        try:
-            yield client.get_executor()
-        finally:
-            client.close()
-            cluster.close()
+    cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None)
+    client = Client(cluster)
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()
+        cluster.close()

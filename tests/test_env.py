@@ -585,3 +585,14 @@ def test_step_overhead_is_measured():
         )
     print()
     assert 0 < m["inside"]["wall"] < m["env"]["wall"]
+
+
+def test_gymnasium_still_says_v0_is_older_than_v1():
+    """The project does not hide Gymnasium's versioning note for users (only the test run
+    and its own commands quiet it): making v0 beside a registered v1 gives it."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        gym.make("AirfoilFlutter-v0").close()
+    assert any("is out of date" in str(w.message) for w in caught)

@@ -135,3 +135,15 @@ def test_baseline_search_on_dask_equals_serial(dask_executor, monkeypatch):
     serial = run_search([DAMPING], 2, 1000, workers=1, **kw)
     assert [r["policy"] for r in serial[DAMPING]] == ["constant:-0.5", "constant:0.5", "feedback:0,-50;2.5"]
     assert_same(run_search([DAMPING], 2, 1000, executor=dask_executor, **kw), serial)
+
+
+def test_the_readme_dask_script_gives_the_serial_numbers(dask_executor):
+    """scripts/dask_sweep.py (the README's example): on a cluster with Dask's own defaults,
+    the same sweep and critical speed as serially, bit for bit."""
+    import dask_sweep
+
+    on_dask = dask_sweep.run(dask_executor, T=2.0)
+    serial = dask_sweep.run(None, T=2.0)
+    assert_same(on_dask[0], serial[0])
+    assert on_dask[1].U_crit == serial[1].U_crit
+    np.testing.assert_array_equal(on_dask[1].growth_grid, serial[1].growth_grid)

@@ -11,6 +11,8 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from flutter_env._threads import apply_torch_default
+
 from ..errors import AgentError
 
 __all__ = ["ALGORITHMS", "ENV_ID_ATTRIBUTE", "PPOPolicy", "resolve_model_path"]
@@ -139,6 +141,8 @@ class PPOPolicy:
         try:
             import stable_baselines3
             from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
+
+            apply_torch_default()  # one intra-op thread per policy beside the envs (flutter_env._threads)
         except ImportError as exc:  # pragma: no cover
             raise AgentError("ppo policies need the training extra: pip install 'flutter-env[train]'") from exc
         model_path, stats_path = resolve_model_path(path)

@@ -9,7 +9,7 @@ import numpy as np
 
 from .._dense import copy1, copy2
 from .._elementary import atan2, log
-from .._numba import jit, jit_helper
+from .._numba import first_call, jit, jit_helper
 from .kernels import TWO_PI
 from .lowrank_update import Structure, _panel_buffers, panel_columns
 from .pairs import _local, potential_pair
@@ -228,7 +228,9 @@ def potential_change(nodes, gamma, st: Structure, engine, fs, dphi, work=None) -
         work = potential_workspace(st, engine.n)
     fs = complex(fs)
     phi_fs = np.ascontiguousarray(engine.phi_fs if fs == engine.fs else (fs * engine.nodes).real)
-    if not _potential_change_kernel(nodes, gamma, st, engine.panel_base, fs, phi_fs, dphi, work):
+    with first_call("panel update"):
+        ok = _potential_change_kernel(nodes, gamma, st, engine.panel_base, fs, phi_fs, dphi, work)
+    if not ok:
         raise FloatingPointError("a cusp at a node whose normal the update needs (the contour folds back)")
 
 

@@ -12,7 +12,7 @@ import numpy as np
 
 from .._dense import copy1, copy2, copy3, row_dot, rows_dot
 from .._elementary import atan2, log
-from .._numba import jit, jit_helper, jit_inline
+from .._numba import first_call, jit, jit_helper, jit_inline
 from .kernels import TWO_PI
 from .pairs import _local
 
@@ -445,19 +445,20 @@ def solve_update(nodes, st, engine, b, g0, fs, tol, cond_max, gamma, work=None):
     update of the engine's factorisation, into ``gamma``; returns (status, η, cond₁ K)."""
     if work is None:
         work = update_workspace(st, engine.n + 1)
-    status, eta, cond = _solve_update_kernel(
-        nodes,
-        st,
-        engine.panel_base,
-        engine.A,
-        engine.B,
-        engine.norm_inf,
-        b,
-        g0,
-        complex(fs),
-        float(tol),
-        float(cond_max),
-        gamma,
-        work,
-    )
+    with first_call("panel update"):
+        status, eta, cond = _solve_update_kernel(
+            nodes,
+            st,
+            engine.panel_base,
+            engine.A,
+            engine.B,
+            engine.norm_inf,
+            b,
+            g0,
+            complex(fs),
+            float(tol),
+            float(cond_max),
+            gamma,
+            work,
+        )
     return int(status), float(eta), float(cond)

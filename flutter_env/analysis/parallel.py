@@ -24,7 +24,10 @@ they finish, so a parallel run returns exactly what the serial run
 The default executor is a :class:`~concurrent.futures.ProcessPoolExecutor`
 whose workers start from a "forkserver" (or, where there is none, "spawn")
 context: they never fork the calling process, which may already run numba's or
-OpenMP's threads (forking a threaded process can deadlock the child). Such
+OpenMP's threads (forking a threaded process can deadlock the child), and that run
+with the BLAS threads of the calling process (one by default, as Dask's workers), so
+local processes, a Dask cluster and the serial path give the same numbers by default
+(flutter_env._threads says how to change it). Such
 workers import the caller's main module again; where they cannot (a script read
 from standard input, ``python - <<EOF``), or where the work function itself lives
 in an interactive session (a notebook, ``python -c``) that they cannot import,
@@ -42,6 +45,8 @@ import warnings
 from collections.abc import Callable, Iterable
 from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
 
+from .._threads import set_blas_default
+
 __all__ = ["map_points", "local_executor", "pool_obstacle", "process_context", "scheduler_executor"]
 
 #: Seconds a ``--scheduler`` address has to answer.
@@ -56,11 +61,12 @@ def process_context():
 
 
 def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
-    """A pool of ``workers`` local processes (default: the CPU count) from :func:`process_context`."""
+    """A pool of ``workers`` local processes (default: the CPU count) from :func:`process_context`,
+    each with flutter-env's BLAS thread count (one, as Dask's workers: flutter_env._threads)."""
     n = (os.cpu_count() or 1) if workers is None else int(workers)
     if n < 1:
         raise ValueError(f"workers must be >= 1, got {workers!r}")
-    return ProcessPoolExecutor(max_workers=n, mp_context=process_context())
+    return ProcessPoolExecutor(max_workers=n, mp_context=process_context(), initializer=set_blas_default)
 
 
 def pool_obstacle(fn) -> str | None:

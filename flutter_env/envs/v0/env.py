@@ -339,6 +339,11 @@ class AirfoilFlutterEnv(gym.Env):
     ## Version History
 
     * v0: Initial version (damping and forcing control, paper model, dense or fast engine).
+      Kept, exactly, for the reproduction of the paper: its flutter is a convention of
+      the quasi-steady model (docs/paper_reproduction.md). `AirfoilFlutter-v1` is another
+      model (the typical section on the unsteady flow), not a fix of this one; Gymnasium
+      calls v0 "out of date" whenever a newer version of the id is registered, which is
+      its rule for ids, not a defect of v0.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}

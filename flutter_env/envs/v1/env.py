@@ -189,7 +189,10 @@ class SectionFlutterEnv(gym.Env):
 
     ## Version History
 
-    * v1: the typical section with the trailing-edge segment on the unsteady flow.
+    * v1: the typical section with the trailing-edge segment on the unsteady flow: the
+      physical model (the paper's v0 stays as it was, for reproduction). Its control study
+      (agents/README.md) found that neither v1 task needs a controller; harder tasks get a
+      new version of the ids rather than a change of these.
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}

@@ -9,6 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ... import _cache
 from ..._repr import short_repr
 from ..._status import STATUS_OK
 from ...errors import SimulationError
@@ -104,11 +105,15 @@ class StaticReference:
 
 
 def static_reference(config: FlutterConfig) -> StaticReference:
-    """The :class:`StaticReference` of ``config`` (cached per process); raises
+    """The :class:`StaticReference` of ``config`` (cached per process and on disk); raises
     SimulationError (EquilibriumError) when there is none: static divergence."""
     key = ("static", config_key(config))
     if key in _REFERENCES:
         return _REFERENCES[key]
+    cached = _cache.load("v1_reference", key)
+    if cached is not None:
+        _REFERENCES[key] = cached
+        return cached
     model = FlutterModel(config)
     eq = model.equilibrium(full=True)
     k = model.k
@@ -124,6 +129,7 @@ def static_reference(config: FlutterConfig) -> StaticReference:
         normal_stiffness=float(np.abs(np.diag(eq.stiffness)[k : 2 * k]).mean()),  # ∂F_y/∂y per point
     )
     _REFERENCES[key] = out
+    _cache.store("v1_reference", key, out)
     return out
 
 
@@ -134,7 +140,8 @@ def reference_cycle(
     transient: float = REFERENCE_TRANSIENT,
     periods: float = REFERENCE_PERIODS,
 ) -> ReferenceCycle:
-    """The :class:`ReferenceCycle` of ``config`` (cached per process): the static
+    """The :class:`ReferenceCycle` of ``config`` (cached per process and on disk,
+    :mod:`flutter_env._cache`): the static
     equilibrium (:meth:`UnsteadyFlutterModel.equilibrium`), then an uncontrolled run
     (the segment on its structural damping) from it with the pitch raised by 0.06 rad,
     ``transient`` time units, then ``periods`` periods sampled every control step.
@@ -142,8 +149,26 @@ def reference_cycle(
     Raises SimulationError when there is no static equilibrium (static divergence)
     or the uncontrolled run leaves the model (no bounded cycle to start on)."""
     key = (config_key(config), float(segment_damping), int(substeps), float(transient), float(periods))
-    if key in _REFERENCES:
-        return _REFERENCES[key]
+    cached = _REFERENCES.get(key)
+    if cached is None:
+        cached = _cache.load("v1_reference", key)
+    if cached is not None:
+        _REFERENCES[key] = cached
+        if isinstance(cached, NoCycleError):
+            raise cached
+        return cached
+    try:
+        ref = _reference_cycle(config, segment_damping, substeps, transient, periods)
+    except NoCycleError as exc:  # (remembered too: it is a measured property of the configuration)
+        _REFERENCES[key] = exc
+        _cache.store("v1_reference", key, exc)
+        raise
+    _REFERENCES[key] = ref
+    _cache.store("v1_reference", key, ref)
+    return ref
+
+
+def _reference_cycle(config, segment_damping, substeps, transient, periods) -> ReferenceCycle:
     st = static_reference(config)
     model = FlutterModel(config)
     k = model.k
@@ -211,7 +236,6 @@ def reference_cycle(
         transient=float(transient),
         window=float(n_ctrl * interval),
     )
-    _REFERENCES[key] = ref
     return ref
 
 

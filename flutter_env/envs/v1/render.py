@@ -48,7 +48,8 @@ def render_frame(env, run, e: int, magnification: float = 10.0) -> np.ndarray:
     yc = -float(env.ref.mean_q[0])  # the elastic axis's mean height on the nominal cycle (h is down)
     ax.set_ylim(yc - 0.8, yc + 0.8)
     ax.set_title(
-        f"{env.control}  t = {env._t:.0f}  α = {math.degrees(alpha):.2f}°  h = {h:.3f} b  (segment ×{magnification:g})",
+        f"{env.control}  t = {env._t:.0f}  α = {math.degrees(alpha):.2f}°  h = {h:.3f} b (down)"
+        f"  (segment ×{magnification:g})",
         fontsize=9,
     )
     ax2 = fig.add_axes([0.06, 0.08, 0.42, 0.26])

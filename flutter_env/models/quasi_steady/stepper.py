@@ -42,7 +42,7 @@ from collections import namedtuple
 import numpy as np
 
 from ..._dense import copy1, row_dot, rows_dot
-from ..._numba import BLOCK, jit, jit_helper, run_blocks
+from ..._numba import BLOCK, KERNEL_FAMILIES, jit, jit_helper, run_blocks
 from ..._status import (
     STATUS_ADMISSIBLE,
     STATUS_BOUND,
@@ -792,3 +792,6 @@ class Run:
             self.fail_dphi,
             self.stats,
         )
+
+
+KERNEL_FAMILIES[advance] = "quasi-steady model"  # (its first call says so when it compiles: _numba.compile_notice)

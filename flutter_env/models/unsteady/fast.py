@@ -41,7 +41,7 @@ from collections import namedtuple
 import numpy as np
 import scipy.linalg
 
-from ..._numba import BLOCK, run_blocks
+from ..._numba import BLOCK, KERNEL_FAMILIES, run_blocks
 from ..._status import (
     STATUS_ADMISSIBLE,
     STATUS_BOUND,
@@ -400,3 +400,6 @@ class UnsteadyRun:
             self.fail,
             self.stats,
         )
+
+
+KERNEL_FAMILIES[advance_unsteady] = "unsteady model"  # (its first call says so when it compiles: _numba.compile_notice)
