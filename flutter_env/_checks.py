@@ -52,6 +52,8 @@ def real_number(
         raise error(f"{name} must be a real number, got {value!r}")
     try:
         v = float(value)
+    except OverflowError:  # an integer beyond the float range
+        raise error(f"{name} must be finite, got an integer beyond the float range (~1.8e308)") from None
     except (TypeError, ValueError):
         raise error(f"{name} must be a real number, got {value!r}") from None
     if not np.isfinite(v):

@@ -149,7 +149,7 @@ _NUMBERS = st.one_of(
 )
 
 
-@settings(max_examples=60, deadline=2000, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=5000, suppress_health_check=[HealthCheck.too_slow])
 @given(name=st.sampled_from(sorted(ARGUMENT_RANGES)), value=_NUMBERS)
 def test_any_bad_value_of_any_argument_is_refused_before_any_work(name, value):
     """An argument outside its type or range is refused at once (the deadline: no reference

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.interpolate import PchipInterpolator
 
-from .._checks import real_number
+from .._checks import MAX_STEPS_PER_CALL, integer, real_number
 from .._repr import short_repr
 from ..aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow
 from ..theory.theodorsen import theodorsen_function
@@ -55,6 +55,15 @@ __all__ = [
 #: Distances (semichords) at which the Wagner lift is reported.
 WAGNER_S = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0)
 MOTIONS = ("plunge", "pitch")
+#: The reduced frequencies of a harmonic run: (0, 50]. Typical sections flutter at
+#: k ≲ 1 and thin-airfoil theory is checked to k of a few; a period must hold at
+#: least 3 steps of ds ≤ 0.1 (the fit has three unknowns).
+K_MAX = 50.0
+#: UnsteadyConfig's bound on the body-frame wake's slots.
+MAX_WAKE_SLOTS = 200_000
+#: The largest amplitude of a harmonic run: 0.5 rad of pitch, or of the plunge's
+#: quasi-steady angle k·A (the flow's validity, |α| ≤ 0.5 rad).
+MAX_ANGLE = 0.5
 
 
 def _semichord(airfoil) -> float:
@@ -203,30 +212,44 @@ def harmonic_run(
     ----------
     airfoil : Airfoil of chord 2 (b = 1).
     k : float
-        Reduced frequency ω b / U (ω = k with U = b = 1).
+        Reduced frequency ω b / U (ω = k with U = b = 1), in (0, 50] (``K_MAX``).
     motion : {"plunge", "pitch"}
         Pitch α = A sin ωt about x = (1 + a) b, or plunge h = A sin ωt.
     ds : float
-        About U∞Δt/b; adjusted so that a period is a whole number of steps (the
-        bound 0.1 b is kept: ds ≤ 0.1).
+        About U∞Δt/b, in (0, 0.1]; adjusted so that a period is a whole number of
+        steps (the bound 0.1 b is kept: ds ≤ 0.1), at least 3 (k·ds < π).
     cycles : int
-        Periods run from the steady flow at rest; the lift's first harmonic is
-        fitted (with a constant) over the last one.
+        Periods run from the steady flow at rest, an integer ≥ 2; the lift's first
+        harmonic is fitted (with a constant) over the last one. The run, cycles
+        periods, is at most :data:`~flutter_env._checks.MAX_STEPS_PER_CALL` (10⁶)
+        steps, and with the default wake at most 200,000 (the wake's slots).
     amplitude : float
         Default: 0.5° of pitch, or for plunge the amplitude whose quasi-steady
-        angle kA is 0.5°.
+        angle kA is 0.5°. Given: > 0, at most 0.5 rad of pitch or of k·A.
+    a : float
+        The pivot, a semichords aft of mid-chord, in [-1, 1] (on the chord).
     wake, wake_length, config
-        The wake model; ``wake_length`` (semichords) of the body-frame wake
+        The wake model; ``wake_length`` (semichords, > 0) of the body-frame wake
         (default: all that is shed during the run); further UnsteadyConfig fields.
     thickness : float, optional
-        Recorded with the result.
+        Recorded with the result (t/c in [0, 1]).
     """
     if motion not in MOTIONS:
         raise ValueError(f"motion must be one of {MOTIONS}, got {motion!r}")
-    k = real_number("k", k, positive=True)
+    k = real_number("k", k, low=0.0, high=K_MAX, low_open=True, why="the reduced frequency omega b/U")
     ds = real_number("ds", ds, positive=True, high=0.1)
-    if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)) or cycles < 2:
-        raise ValueError(f"cycles must be an integer >= 2, got {cycles!r}")
+    cycles = integer("cycles", cycles, low=2)
+    a = real_number("a", a, low=-1.0, high=1.0, why="the pivot on the chord")
+    if amplitude is not None:
+        amplitude = real_number("amplitude", amplitude, positive=True)
+        angle = amplitude if motion == "pitch" else k * amplitude
+        if angle > MAX_ANGLE:
+            what = "amplitude" if motion == "pitch" else "k * amplitude (the plunge's quasi-steady angle)"
+            raise ValueError(f"{what} must be <= {MAX_ANGLE:g} rad (the flow's validity), got {angle!r}")
+    if wake_length is not None:
+        wake_length = real_number("wake_length", wake_length, positive=True, why="semichords")
+    if thickness is not None:
+        thickness = real_number("thickness", thickness, low=0.0, high=1.0, why="t/c")
     b = _semichord(airfoil)
     if abs(b - 1.0) > 1e-9:
         raise ValueError(f"harmonic_run needs an airfoil of chord 2 (b = 1), got b = {b!r}")
@@ -234,10 +257,33 @@ def harmonic_run(
         amplitude = math.radians(0.5) if motion == "pitch" else math.radians(0.5) / k
     w = k
     T = 2 * math.pi / w
+    if cycles * T / ds > MAX_STEPS_PER_CALL:
+        raise ValueError(
+            f"cycles = {cycles} of k = {k:g} is {cycles * T / ds:.3g} steps of ds = {ds:g}; a single call may take at"
+            f" most {MAX_STEPS_PER_CALL:,} steps (flutter_env._checks.MAX_STEPS_PER_CALL)"
+        )
     per = math.ceil(T / ds - 1e-9)
+    if per < 3:
+        raise ValueError(
+            f"k = {k:g} with ds = {ds:g} leaves {per} steps a period; the fit of the lift's first harmonic needs at "
+            "least 3 (k * ds < pi)"
+        )
     dt = T / per
     n_steps = cycles * per
-    slots = n_steps + 10 if wake_length is None else max(1, int(round(wake_length / dt)))
+    if wake_length is None:
+        slots = n_steps + 10
+        if slots > MAX_WAKE_SLOTS:
+            raise ValueError(
+                f"cycles = {cycles} of k = {k:g} is {n_steps:,} steps, and the wake that holds all they shed needs "
+                f"{slots:,} slots, more than the {MAX_WAKE_SLOTS:,} of UnsteadyConfig: pass a wake_length"
+            )
+    else:
+        if wake_length / dt > MAX_WAKE_SLOTS:
+            raise ValueError(
+                f"wake_length = {wake_length:g} is {wake_length / dt:.3g} slots of dt = {dt:g}, more than the "
+                f"{MAX_WAKE_SLOTS:,} of UnsteadyConfig"
+            )
+        slots = max(1, int(round(wake_length / dt)))
     cfg = UnsteadyConfig(dt=dt, z_ref=1.0 + a, wake=wake, wake_slots=slots, semichord=1.0, **config)
     a0 = steady_lift_slope(airfoil, cfg)
 

@@ -37,14 +37,25 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .._checks import real_number
+from .._checks import MAX_STEPS_PER_CALL, integer, real_number
 from .._repr import short_repr
-from ..geometry import thin_section
+from ..aero.unsteady import UnsteadyConfig
+from ..geometry import Airfoil, thin_section
 from ..models.unsteady.section_model import SectionModel
 from ..signals import matrix_pencil
 from ..structure.section import SectionParameters
-from ..theory.section_lco import cycle_amplitudes, harmonic_balance_lco, last_cycle, settled_status
-from ..theory.theodorsen import flutter_speed
+from ..theory.jones import real_array
+from ..theory.section_lco import (
+    check_max_pitch,
+    check_state,
+    check_tol,
+    check_U_ratio,
+    cycle_amplitudes,
+    harmonic_balance_lco,
+    last_cycle,
+    settled_status,
+)
+from ..theory.theodorsen import SPEED_RANGE, check_speed, flutter_speed
 from .panel_loads import MeasuredCirculation, harmonic_run
 from .parallel import map_points
 
@@ -63,6 +74,13 @@ __all__ = [
 DEFAULT_THICKNESS = 2  # percent: NACA 0002
 DEFAULT_PANELS = 80
 DEFAULT_DT = 0.05
+#: The body-frame wake's slots are bounded by UnsteadyConfig (its ``wake_slots``).
+MAX_WAKE_SLOTS = 200_000
+#: The most simulations of one :func:`panel_flutter_speed`.
+MAX_RUNS = 50
+#: Where an initial pitch of a growth-rate run may lie (rad): a linear growth rate is
+#: measured from a small start, and the histories are scaled by it.
+ALPHA0_RANGE = (1e-8, 0.5)
 
 
 @dataclass(frozen=True)
@@ -106,8 +124,112 @@ def _settings(af, thickness, dt, wake, **extra) -> dict:
 
 def _airfoil(thickness, n_panels, airfoil):
     if airfoil is not None:
+        if not isinstance(airfoil, Airfoil):
+            raise TypeError(f"airfoil must be an Airfoil or None, got {type(airfoil).__name__}")
         return airfoil
     return thin_section(thickness, n_panels)
+
+
+def _too_many_steps(text: str, n: float, dt: float) -> ValueError:
+    return ValueError(
+        f"{text} is {n:.3g} steps of dt = {dt:g}; a single call may take at most {MAX_STEPS_PER_CALL:,} steps"
+        " (flutter_env._checks.MAX_STEPS_PER_CALL)"
+    )
+
+
+def _flow_config(af, a: float, dt: float, options: dict) -> None:
+    """The UnsteadyConfig of a run (as SectionModel makes it, U∞ = ρ = 1) checked before the
+    run: its fields, and U∞Δt ≤ max_step · b."""
+    b = 0.5 * float(np.max(np.abs(af.nodes - af.nodes[0])))
+    cfg = UnsteadyConfig(U_inf=1.0, dt=dt, rho=1.0, z_ref=b * (1.0 + a), semichord=b, **options)
+    if dt > cfg.max_step * b * (1 + 1e-12):
+        raise ValueError(
+            f"dt must be <= {cfg.max_step * b:g} (U_inf dt <= max_step b, the body wake's slot), got {dt!r}"
+        )
+
+
+def _growth_plan(
+    params: SectionParameters,
+    speed: float,
+    *,
+    thickness: int = DEFAULT_THICKNESS,
+    n_panels: int = DEFAULT_PANELS,
+    airfoil=None,
+    dt: float = DEFAULT_DT,
+    periods: float = 6.0,
+    frequency_guess: float | None = None,
+    alpha0: float = 0.01,
+    wake: str = "body",
+    wake_length: float | None = None,
+    flow_options: dict | None = None,
+) -> dict:
+    """Every argument of :func:`section_growth_rate` checked, and the run's size, before any run."""
+    if not isinstance(params, SectionParameters):
+        raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
+    speed = check_speed("speed", speed)
+    dt = real_number("dt", dt, positive=True)
+    periods = real_number("periods", periods, positive=True, low=2.5)
+    alpha0 = real_number("alpha0", alpha0, low=-ALPHA0_RANGE[1], high=ALPHA0_RANGE[1], why="rad")
+    if abs(alpha0) < ALPHA0_RANGE[0]:
+        raise ValueError(
+            f"alpha0 must be at least {ALPHA0_RANGE[0]:g} rad in magnitude (the histories are scaled by it), "
+            f"got {alpha0!r}"
+        )
+    if flow_options is not None and not isinstance(flow_options, dict):
+        raise TypeError(f"flow_options must be a dict or None, got {flow_options!r}")
+    linear = dataclasses.replace(params, beta_alpha=0.0, freeplay=0.0, alpha0=0.0)
+    w_vac = _in_vacuo(linear)
+    wf = (
+        float(np.mean(w_vac))
+        if frequency_guess is None
+        else real_number("frequency_guess", frequency_guess, low=1e-3, high=1e3, why="omega/omega_alpha")
+    )
+    omega_alpha = 1.0 / speed  # U = b = 1
+    period_t = 2 * math.pi / (wf * omega_alpha)
+    T = periods * period_t
+    if T / dt > MAX_STEPS_PER_CALL:
+        raise _too_many_steps(
+            f"periods = {periods:g} of the flutter mode's period 2 pi speed/frequency_guess (speed = {speed:.4g},"
+            f" frequency_guess = {wf:.4g})",
+            T / dt,
+            dt,
+        )
+    n_steps = int(math.ceil(T / dt))
+    if wake_length is None:
+        slots = n_steps + 10
+        if slots > MAX_WAKE_SLOTS:
+            raise ValueError(
+                f"periods = {periods:g} at speed = {speed:.4g} (frequency_guess = {wf:.4g}) is {n_steps:,} steps of"
+                f" dt = {dt:g}, and "
+                f"the wake that holds all they shed needs {slots:,} slots, more than the {MAX_WAKE_SLOTS:,} of "
+                "UnsteadyConfig: pass a wake_length, a longer dt or fewer periods"
+            )
+    else:
+        wake_length = real_number("wake_length", wake_length, positive=True, why="semichords")
+        if wake_length / dt > MAX_WAKE_SLOTS:
+            raise ValueError(
+                f"wake_length = {wake_length:g} is {wake_length / dt:.3g} slots of dt = {dt:g}, more than the "
+                f"{MAX_WAKE_SLOTS:,} of UnsteadyConfig"
+            )
+        slots = max(1, int(round(wake_length / dt)))
+    af = _airfoil(thickness, n_panels, airfoil)
+    opts = {"wake": wake, "wake_slots": slots, **(flow_options or {})}
+    _flow_config(af, params.a, dt, opts)
+    return {
+        "linear": linear,
+        "w_vac": w_vac,
+        "wf": wf,
+        "af": af,
+        "speed": speed,
+        "dt": dt,
+        "periods": periods,
+        "alpha0": alpha0,
+        "omega_alpha": omega_alpha,
+        "period_t": period_t,
+        "n_steps": n_steps,
+        "slots": slots,
+        "opts": opts,
+    }
 
 
 def section_growth_rate(
@@ -130,36 +252,44 @@ def section_growth_rate(
     Parameters
     ----------
     params : SectionParameters (its linear part is used: β_α, freeplay, α0 are dropped).
-    speed : float — U/(b ω_α).
+    speed : float — U/(b ω_α), in [1e-3, 1e6].
     thickness, n_panels : the NACA 00tt section of chord 2 (``airfoil`` overrides them).
-    dt : float — U∞Δt/b.
-    periods : float — the run's length, in periods of ``frequency_guess``.
-    frequency_guess : float — ω/ω_α of the flutter mode (default: the mean of the
-        in-vacuo frequencies).
-    alpha0 : float — the initial pitch (rad), the flow steady about it.
+    dt : float — U∞Δt/b, > 0 and at most the flow's bound (``max_step``, 0.1).
+    periods : float — the run's length, in periods of ``frequency_guess``, ≥ 2.5.
+    frequency_guess : float — ω/ω_α of the flutter mode, in [1e-3, 1e3] (default: the
+        mean of the in-vacuo frequencies).
+    alpha0 : float — the initial pitch (rad), the flow steady about it; 1e-8 ≤ |α0| ≤ 0.5.
     wake, wake_length : the wake model, and the body-frame wake's length in
-        semichords (default: all that is shed during the run).
+        semichords (default: all that is shed during the run; at most 200,000 slots Δt).
     flow_options : dict — further UnsteadyConfig fields.
+
+    The run, periods · 2π U*/ω of time, is at most
+    :data:`~flutter_env._checks.MAX_STEPS_PER_CALL` (10⁶) steps Δt; every argument
+    is checked before it starts.
     """
-    if not isinstance(params, SectionParameters):
-        raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
-    speed = real_number("speed", speed, positive=True)
-    dt = real_number("dt", dt, positive=True)
-    periods = real_number("periods", periods, positive=True, low=2.5)
-    linear = dataclasses.replace(params, beta_alpha=0.0, freeplay=0.0, alpha0=0.0)
-    w_vac = _in_vacuo(linear)
-    wf = (
-        float(np.mean(w_vac))
-        if frequency_guess is None
-        else real_number("frequency_guess", frequency_guess, positive=True)
+    plan = _growth_plan(
+        params,
+        speed,
+        thickness=thickness,
+        n_panels=n_panels,
+        airfoil=airfoil,
+        dt=dt,
+        periods=periods,
+        frequency_guess=frequency_guess,
+        alpha0=alpha0,
+        wake=wake,
+        wake_length=wake_length,
+        flow_options=flow_options,
     )
-    af = _airfoil(thickness, n_panels, airfoil)
-    omega_alpha = 1.0 / speed  # U = b = 1
-    period_t = 2 * math.pi / (wf * omega_alpha)
-    T = periods * period_t
-    n_steps = int(math.ceil(T / dt))
-    slots = n_steps + 10 if wake_length is None else max(1, int(round(wake_length / dt)))
-    opts = {"wake": wake, "wake_slots": slots, **(flow_options or {})}
+    linear, w_vac, wf, af = plan["linear"], plan["w_vac"], plan["wf"], plan["af"]
+    speed, dt, periods, alpha0 = plan["speed"], plan["dt"], plan["periods"], plan["alpha0"]
+    omega_alpha, period_t, n_steps, slots, opts = (
+        plan["omega_alpha"],
+        plan["period_t"],
+        plan["n_steps"],
+        plan["slots"],
+        plan["opts"],
+    )
     model = SectionModel(linear, speed, af, dt=dt, flow_options=opts)
     model.reset(alpha=alpha0)
     every = max(1, int(round(period_t / (24 * dt))))
@@ -253,35 +383,56 @@ def panel_flutter_speed(
     ----------
     params : SectionParameters
     guess : float, optional
-        Where to bracket (default: Theodorsen's p-k flutter speed of ``params``).
+        Where to bracket (default: Theodorsen's p-k flutter speed of ``params``), in [1e-3, 1e6].
     bracket : float
         The first two runs at guess·(1 ∓ bracket), widened by half again until
-        the rates differ in sign.
+        the rates differ in sign; in [1e-6, 0.9].
     xtol : float
-        Relative width of the final bracket.
+        Relative width of the final bracket, in [1e-8, 0.5] (the growth rates
+        themselves are not better than about 1e-8).
     max_runs : int
-        At most this many simulations.
+        At most this many simulations, an integer in [2, 50] (the first bracket is two).
     executor, workers, progress
-        :func:`~flutter_env.analysis.parallel.map_points` for the first two runs.
+        :func:`~flutter_env.analysis.parallel.map_points` for the first two runs
+        (``workers``: an integer in [1, 1024] or None).
     options
-        :func:`section_growth_rate`'s (thickness, n_panels, airfoil, dt, periods, wake, ...).
+        :func:`section_growth_rate`'s (thickness, n_panels, airfoil, dt, periods, wake, ...),
+        checked, with the first two runs' sizes (each at most
+        :data:`~flutter_env._checks.MAX_STEPS_PER_CALL` steps), before any run.
 
     Raises
     ------
+    ValueError
+        For an argument outside its range (before any simulation).
     RuntimeError
-        When no sign change is found within ``max_runs``.
+        When no sign change is found within ``max_runs`` (or before the bracket
+        would leave the speeds of ``SPEED_RANGE``).
     """
     if not isinstance(params, SectionParameters):
         raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
+    bracket = real_number("bracket", bracket, low=1e-6, high=0.9, why="relative to the guess")
+    xtol = real_number("xtol", xtol, low=1e-8, high=0.5, why="relative to the flutter speed")
+    max_runs = integer("max_runs", max_runs, low=2, high=MAX_RUNS, why="the first bracket is two runs")
+    if guess is not None:
+        guess = check_speed("guess", guess)
+    if workers is not None:
+        workers = integer("workers", workers, low=1, high=1024)
     linear = dataclasses.replace(params, beta_alpha=0.0, freeplay=0.0, alpha0=0.0)
     reference = flutter_speed(linear, "theodorsen")
     if guess is None:
         if not reference.found:
             raise ValueError("Theodorsen's p-k finds no flutter for these parameters: give a guess")
         guess = reference.speed
-    guess = real_number("guess", guess, positive=True)
+    guess = check_speed("guess", guess)
     options.setdefault("frequency_guess", reference.frequency if reference.found else None)
     lo_hi = [guess * (1 - bracket), guess * (1 + bracket)]
+    for v in lo_hi:  # every option, and the first two runs' sizes
+        try:
+            _growth_plan(linear, v, **options)
+        except ValueError as exc:  # the same error, saying where the runs are
+            raise type(exc)(
+                f"the first runs, at guess = {guess:.6g} times 1 -/+ bracket = {bracket:g}: {exc}"
+            ) from None
     samples = map_points(
         _rate_at, [(linear, v, options) for v in lo_hi], executor, workers=workers, progress=progress, desc="U_F"
     )
@@ -292,6 +443,11 @@ def panel_flutter_speed(
             raise RuntimeError(f"no sign change of the growth rate in [{lo.speed:.5g}, {hi.speed:.5g}]")
         width = hi.speed - lo.speed
         new = lo.speed - 0.5 * width if lo.rate > 0 else hi.speed + 0.5 * width
+        if not SPEED_RANGE[0] <= new <= SPEED_RANGE[1]:
+            raise RuntimeError(
+                f"no sign change of the growth rate in [{lo.speed:.5g}, {hi.speed:.5g}] (widening the bracket would "
+                f"leave the speeds [{SPEED_RANGE[0]:g}, {SPEED_RANGE[1]:g}])"
+            )
         sample = section_growth_rate(linear, new, **options)
         samples.append(sample)
         runs += 1
@@ -367,8 +523,11 @@ def panel_circulation(
     -------
     (MeasuredCirculation, list of HarmonicRun)
     """
+    ks = real_array("k_values", k_values)
+    if ks.ndim != 1 or ks.size == 0 or ks.size > 1000:
+        raise ValueError(f"k_values must be a 1-D array of 1 to 1000 reduced frequencies, got {k_values!r}")
     af = _airfoil(thickness, n_panels, airfoil)
-    k_values = [float(k) for k in k_values]
+    k_values = [float(k) for k in ks]
     opts = {"ds": dt, "thickness": None if airfoil is not None else thickness / 100.0, **options}
     items = [(af, k, m, opts) for k in k_values for m in motions]
     runs = map_points(_harmonic_at, items, executor, workers=workers, progress=progress, desc="C(k)")
@@ -383,6 +542,7 @@ def pk_with_circulation(params: SectionParameters, circulation, *, around: float
     linear = dataclasses.replace(params, beta_alpha=0.0, freeplay=0.0, alpha0=0.0)
     if around is None:
         around = flutter_speed(linear, "theodorsen").speed
+    around = check_speed("around", around)
     speeds = around * np.arange(0.6, 1.6, 0.005)
     return flutter_speed(linear, "theodorsen", method="pk", speeds=speeds, circulation=circulation)
 
@@ -450,9 +610,18 @@ def _extrema(tau, x, xdot):
     return maxima, minima
 
 
+def _lco_steps(max_time: float, speed: float, dt: float, *, estimated: bool = False) -> None:
+    """max_time (ω_α t) at U* = ``speed`` is max_time · U*/Δt steps: refused beyond MAX_STEPS_PER_CALL."""
+    n = max_time * speed / dt
+    if n > MAX_STEPS_PER_CALL:
+        uf = "Theodorsen's U_F (standing in for flutter_speed_value)" if estimated else "flutter_speed_value"
+        raise _too_many_steps(f"max_time = {max_time:g} (omega_alpha t) at U_ratio * {uf} = {speed:.4g}", n, dt)
+
+
 def jones_cycle_state(params: SectionParameters, U_ratio: float) -> np.ndarray | None:
     """(ξ, α, ξ', α') on the Jones model's stable harmonic-balance cycle at ``U_ratio``
     (its own U_F), at the pitch maximum; None when it has none."""
+    U_ratio = check_U_ratio("U_ratio", U_ratio)
     branches = [b for b in harmonic_balance_lco(params, U_ratio) if b.stable]
     if not branches:
         return None
@@ -484,42 +653,62 @@ def panel_section_lco(
     Parameters
     ----------
     params : SectionParameters — with β_α, freeplay, α0 as wanted.
-    U_ratio : float — U/U_F, U_F the panel model's own linear flutter speed.
-    flutter_speed_value : float, optional — that U_F/(b ω_α) (default: computed by
-        :func:`panel_flutter_speed` at the same resolution, which is slow).
+    U_ratio : float — U/U_F in [0.01, 10], U_F the panel model's own linear flutter speed.
+    flutter_speed_value : float, optional — that U_F/(b ω_α), in [1e-3, 1e6] (default:
+        computed by :func:`panel_flutter_speed` at the same resolution, which is slow).
     initial_state : array_like (4,) or None — (ξ, α, ξ', α') at τ = 0, the flow steady
-        about α. Default: the Jones model's cycle at the same U/U_F
-        (:func:`jones_cycle_state`), else α = α0 + δ + 0.05.
+        about α, each finite and of magnitude ≤ 1e3. Default: the Jones model's cycle at
+        the same U/U_F (:func:`jones_cycle_state`), else α = α0 + δ + 0.05.
     tol : float — the amplitude criterion of :mod:`~flutter_env.theory.section_lco`
-        (``_converged``), relative.
-    max_time : float — the longest τ = ω_α t.
-    max_pitch : float — |α − α0| beyond which the motion is "unbounded".
+        (``_converged``), relative, in [1e-12, 0.5].
+    max_time : float — the longest τ = ω_α t, > 0: max_time · U*/Δt steps, at most
+        :data:`~flutter_env._checks.MAX_STEPS_PER_CALL` (10⁶), checked before the run
+        (and, without ``flutter_speed_value``, before computing U_F, with Theodorsen's
+        U_F standing in for the panel model's).
+    max_pitch : float — |α − α0| beyond which the motion is "unbounded", in [1e-6, π/2].
     thickness, n_panels, airfoil, dt : the section and U∞Δt/b (0.1 by default: the
-        cycles of a typical section are long, k ≲ 0.3).
+        cycles of a typical section are long, k ≲ 0.3); dt > 0 and at most the flow's
+        bound (``max_step``, 0.1).
     wake, wake_slots, far_wake : the wake: for the body-frame wake, ``wake_slots``
-        explicit slots and, by default, the infinitely long far wake beyond them
-        (``far_wake="exponential"``); "none" truncates it there.
+        (an integer in [1, 200000]) explicit slots and, by default, the infinitely long
+        far wake beyond them (``far_wake="exponential"``); "none" truncates it there.
     flow_options : dict — further UnsteadyConfig fields.
     progress : callable, optional — called with (τ, amplitudes so far) after each chunk.
     """
     if not isinstance(params, SectionParameters):
         raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
-    U_ratio = real_number("U_ratio", U_ratio, positive=True)
-    tol = real_number("tol", tol, positive=True)
-    max_time = real_number("max_time", max_time, positive=True)
-    max_pitch = real_number("max_pitch", max_pitch, positive=True)
+    U_ratio = check_U_ratio("U_ratio", U_ratio)
+    if flutter_speed_value is not None:
+        flutter_speed_value = check_speed("flutter_speed_value", flutter_speed_value)
+    tol = check_tol(tol)
+    max_time = real_number("max_time", max_time, positive=True, why="omega_alpha t")
+    max_pitch = check_max_pitch(max_pitch)
+    dt = real_number("dt", dt, positive=True)
+    wake_slots = integer("wake_slots", wake_slots, low=1, high=MAX_WAKE_SLOTS)
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable or None, got {progress!r}")
+    if flow_options is not None and not isinstance(flow_options, dict):
+        raise TypeError(f"flow_options must be a dict or None, got {flow_options!r}")
+    if initial_state is not None:
+        initial_state = check_state(initial_state, ("xi", "alpha", "xi'", "alpha'"))
     af = _airfoil(thickness, n_panels, airfoil)
     if far_wake is None:
         far_wake = "exponential" if wake == "body" else "none"
     opts = {"wake": wake, "wake_slots": int(wake_slots), **(flow_options or {})}
     if wake == "body":
         opts["far_wake"] = far_wake
+    _flow_config(af, params.a, dt, opts)
     if flutter_speed_value is None:
+        linear = dataclasses.replace(params, beta_alpha=0.0, freeplay=0.0, alpha0=0.0)
+        estimate = flutter_speed(linear, "theodorsen")
+        if estimate.found:  # the run's size before the (slow) flutter runs
+            _lco_steps(max_time, U_ratio * estimate.speed, dt, estimated=True)
         flutter_speed_value = panel_flutter_speed(
             params, airfoil=af, dt=dt, flow_options={k: v for k, v in opts.items() if k != "wake"}, wake=wake
         ).speed
-    uf = real_number("flutter_speed_value", flutter_speed_value, positive=True)
+    uf = check_speed("flutter_speed_value", flutter_speed_value)
     speed = U_ratio * uf
+    _lco_steps(max_time, speed, dt)
     omega_alpha = 1.0 / speed  # b = U = 1
     if initial_state is None:
         initial_state = jones_cycle_state(params, U_ratio)
@@ -542,7 +731,7 @@ def panel_section_lco(
     last = (model.t * omega_alpha, model.q[1], model.qd[1], model.q[0], model.qd[0])
     while tau_done < max_time:
         span = min(chunk_tau, max_time - tau_done)
-        traj = model.simulate(span / omega_alpha)
+        traj = model.simulate(max(span / omega_alpha, dt))  # at least one step: the loop always advances
         tau = np.concatenate([[last[0]], traj.t[1:] * omega_alpha])
         alpha = np.concatenate([[last[1]], traj.alpha[1:]])
         alpha_dot = np.concatenate([[last[2]], traj.alpha_dot[1:]])

@@ -5,7 +5,7 @@ or the unsteady panel method on the springs (:mod:`.panel_section`)."""
 from __future__ import annotations
 
 from ..structure.section import SectionParameters
-from ..theory.section_lco import LCOResult, section_lco
+from ..theory.section_lco import LCOResult, check_U_ratio, section_lco
 from ..theory.theodorsen import METHODS, FlutterResult
 from ..theory.theodorsen import flutter_speed as theory_flutter_speed
 from .panel_section import panel_flutter_speed, panel_section_lco
@@ -75,13 +75,17 @@ def typical_section_flutter(
     """Flutter speed U_F/(b ω_α) and frequency ω_F/ω_α of the typical section.
 
     The parameters are those of :class:`~flutter_env.structure.section.SectionParameters`
-    (checked there); the rest as in :func:`~flutter_env.theory.theodorsen.flutter_speed`, which this calls, for
-    "theodorsen" and "jones" (a FlutterResult). ``aero="unsteady"``: the unsteady
+    (checked there: −1 < a < 1, |x_α| ≤ 2, x_α² < r_α² ≤ 4, σ ∈ [1e-3, 100],
+    μ ∈ [1e-2, 1e10], ζ_h, ζ_α ∈ [0, 10]); the rest as in
+    :func:`~flutter_env.theory.theodorsen.flutter_speed`, which this calls, for
+    "theodorsen" and "jones" (a FlutterResult; speeds and ``speed_max`` in
+    [1e-3, 1e6] U/(b ω_α), ``n_speeds`` in [2, 10⁴]). ``aero="unsteady"``: the unsteady
     panel method on the springs, U_F from the zero crossing of time-simulation
     growth rates (:func:`~flutter_env.analysis.panel_section.panel_flutter_speed`,
     a PanelFlutterResult with the same ``speed`` and ``frequency``); ``options``
-    go to it (thickness, n_panels, airfoil, dt, periods, wake, executor, ...).
-    An unknown ``aero`` raises ValueError.
+    go to it (thickness, n_panels, airfoil, dt, periods, wake, executor, ...,
+    each checked there before any simulation). An unknown ``aero`` raises ValueError;
+    an argument outside its range, a ValueError naming it, its value and the range.
     """
     params = SectionParameters(
         a=a, x_alpha=x_alpha, r_alpha2=r_alpha2, sigma=sigma, mu=mu, zeta_h=zeta_h, zeta_alpha=zeta_alpha
@@ -119,7 +123,10 @@ def typical_section_lco(
     """LCO of the typical section with pitch spring F = d + β d³ at U = U_ratio · U_F.
 
     The section parameters are those of :class:`SectionParameters` (``beta`` is
-    β_α); U_F is each model's own linear flutter speed.
+    β_α, |β_α| ≤ 1e6; freeplay in [0, 0.5] rad, |α0| ≤ π/2); ``U_ratio`` in [0.01, 10];
+    U_F is each model's own linear flutter speed. Every argument is checked before
+    any integration (the number of steps included: at most
+    :data:`~flutter_env._checks.MAX_STEPS_PER_CALL`).
 
     * ``aero="jones"``: R. T. Jones's state-space section; ``options`` go to
       :func:`section_lco` (``initial_state``, ``tol``, ``max_time``, ``max_pitch``,
@@ -134,6 +141,7 @@ def typical_section_lco(
     """
     if aero not in ("jones", "unsteady"):
         raise ValueError(f"aero must be 'jones' or 'unsteady' for LCO analysis, got {aero!r}")
+    U_ratio = check_U_ratio("U_ratio", U_ratio)
     params = SectionParameters(
         a=a,
         x_alpha=x_alpha,

@@ -32,6 +32,7 @@ with the aerodynamic forces −L/(m b ω_α²) and M_ea/(m b² ω_α²) on the r
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -48,24 +49,35 @@ class SectionParameters:
     Parameters
     ----------
     a : float
-        Elastic-axis position, in semichords aft of mid-chord; −1 < a < 1.
+        Elastic-axis position, in semichords aft of mid-chord; −1 < a < 1 (on the chord).
     x_alpha : float
-        Centre of gravity aft of the elastic axis, in semichords.
+        Centre of gravity aft of the elastic axis, in semichords; |x_α| ≤ 2 (the
+        centre of gravity on the chord, which is 2 semichords long).
     r_alpha2 : float
-        Squared radius of gyration about the elastic axis, r_α² = I_α/(m b²);
+        Squared radius of gyration about the elastic axis, r_α² = I_α/(m b²), in
+        [1e-4, 4] (a radius of gyration from 1/100 of a semichord to a chord); it
         must exceed x_α² (the inertia about the centre of gravity is positive).
     sigma : float
-        Frequency ratio ω_h/ω_α > 0.
+        Frequency ratio ω_h/ω_α in [1e-3, 100].
     mu : float
-        Mass ratio m/(π ρ b²) > 0.
+        Mass ratio m/(π ρ b²) in [1e-2, 1e10]: from a section of 1/100 of the air
+        it displaces (aircraft wings have about 5-200) to the in-vacuo limit, where
+        the air's loads are 1e-10 of the inertia.
     zeta_h, zeta_alpha : float
-        Viscous damping ratios of plunge and pitch, ≥ 0.
+        Viscous damping ratios of plunge and pitch, in [0, 10] (10: ten times
+        the critical damping).
     beta_alpha : float
-        Cubic pitch-spring coefficient (rad⁻²): F = d + β_α d³, positive hardening.
+        Cubic pitch-spring coefficient (rad⁻²): F = d + β_α d³, positive hardening;
+        |β_α| ≤ 1e6 (at 1e6 the cubic doubles the linear spring at d = 1 mrad).
     freeplay : float
-        Half-width δ ≥ 0 (rad) of the pitch freeplay gap.
+        Half-width δ (rad) of the pitch freeplay gap, in [0, 0.5] (the flows'
+        validity, |α − α0| ≤ 0.5 rad).
     alpha0 : float
-        Angle (rad) at which the pitch spring is unloaded (preload / mean offset).
+        Angle (rad) at which the pitch spring is unloaded (preload / mean offset),
+        |α0| ≤ π/2.
+
+    These ranges keep every matrix and the restoring moment k_α F(α) finite and
+    cover the sections of the literature (Theodorsen, Hodges & Pierce, Lee, Price & Wong).
 
     Raises
     ------
@@ -87,19 +99,23 @@ class SectionParameters:
 
     def __post_init__(self):
         checked = {
-            "a": real_number("a", self.a),
-            "x_alpha": real_number("x_alpha", self.x_alpha),
-            "r_alpha2": real_number("r_alpha2", self.r_alpha2, positive=True),
-            "sigma": real_number("sigma", self.sigma, positive=True),
-            "mu": real_number("mu", self.mu, positive=True),
-            "zeta_h": real_number("zeta_h", self.zeta_h, nonnegative=True),
-            "zeta_alpha": real_number("zeta_alpha", self.zeta_alpha, nonnegative=True),
-            "beta_alpha": real_number("beta_alpha", self.beta_alpha),
-            "freeplay": real_number("freeplay", self.freeplay, nonnegative=True),
-            "alpha0": real_number("alpha0", self.alpha0),
+            "a": real_number("a", self.a, low=-1.0, high=1.0, low_open=True, high_open=True, why="EA on the chord"),
+            "x_alpha": real_number("x_alpha", self.x_alpha, low=-2.0, high=2.0, why="the CG on the chord"),
+            "r_alpha2": real_number(
+                "r_alpha2", self.r_alpha2, low=1e-4, high=4.0, why="a radius of gyration from b/100 to a chord"
+            ),
+            "sigma": real_number("sigma", self.sigma, low=1e-3, high=100.0, why="the frequency ratio omega_h/omega_a"),
+            "mu": real_number("mu", self.mu, low=1e-2, high=1e10, why="the mass ratio m/(pi rho b^2)"),
+            "zeta_h": real_number("zeta_h", self.zeta_h, low=0.0, high=10.0, why="a damping ratio"),
+            "zeta_alpha": real_number("zeta_alpha", self.zeta_alpha, low=0.0, high=10.0, why="a damping ratio"),
+            "beta_alpha": real_number(
+                "beta_alpha", self.beta_alpha, low=-1e6, high=1e6, why="the cubic of the pitch spring, rad^-2"
+            ),
+            "freeplay": real_number(
+                "freeplay", self.freeplay, low=0.0, high=0.5, why="rad; the flows are valid to |alpha - alpha0| <= 0.5"
+            ),
+            "alpha0": real_number("alpha0", self.alpha0, low=-math.pi / 2, high=math.pi / 2, why="rad"),
         }
-        if not -1.0 < checked["a"] < 1.0:
-            raise ValueError(f"a must lie strictly between -1 and 1 (EA on the chord), got {self.a!r}")
         if checked["r_alpha2"] <= checked["x_alpha"] ** 2:
             raise ValueError(
                 f"r_alpha2 must exceed x_alpha**2 (positive inertia about the centre of gravity), "

@@ -66,10 +66,15 @@ def jones_circulation_function(k) -> np.ndarray:
     k : array_like
         Reduced frequency ω b / U ≥ 0 (``np.inf`` allowed: C_J(∞) = ½).
 
+    Returns
+    -------
+    ndarray of complex
+        C_J(k), finite for every accepted k (the ratios i k/(i k + εᵢ) stay below 1).
+
     Raises
     ------
     ValueError
-        For a negative, non-finite-and-not-+inf, complex or non-numeric k.
+        For a negative, NaN, complex, boolean or non-numeric k.
     """
     k = _reduced_frequency(k)
     out = np.ones(k.shape, dtype=complex)
@@ -81,17 +86,44 @@ def jones_circulation_function(k) -> np.ndarray:
     return out
 
 
+def _is_real_scalar(x) -> bool:
+    return isinstance(x, (int, float, np.integer, np.floating)) and not isinstance(x, (bool, np.bool_))
+
+
+def real_array(name: str, value, what: str = "an array of real numbers") -> np.ndarray:
+    """``value`` (a number, a sequence or an array) as a float array, or ValueError naming ``name``.
+
+    Only real numbers: no booleans, strings, None or complex numbers, alone or among
+    the elements of a list (``[True, 1.5]`` is not coerced to ``[1.0, 1.5]``).
+    """
+    bad = ValueError(f"{name} must be {what}, got {value!r}")
+    if isinstance(value, (bool, np.bool_, str, bytes)) or value is None:
+        raise bad
+    try:
+        if isinstance(value, np.ndarray):
+            arr = value
+        elif _is_real_scalar(value):
+            return np.asarray(float(value))
+        else:  # a sequence: every element a real number (Python's integers of any size among them)
+            elements = np.asarray(value, dtype=object)
+            if not all(_is_real_scalar(x) for x in elements.ravel()):
+                raise bad
+            return np.array([float(x) for x in elements.ravel()], dtype=float).reshape(elements.shape)
+    except (TypeError, ValueError, OverflowError):  # ragged, not numbers, or an integer beyond the floats
+        raise bad from None
+    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
+        raise bad
+    return arr.astype(float)
+
+
 def _reduced_frequency(k) -> np.ndarray:
     """k as a float array, checked: real, ≥ 0, not NaN (+inf allowed)."""
-    if isinstance(k, (bool, np.bool_, str, bytes)):
-        raise ValueError(f"reduced frequency k must be a real number or array, got {k!r}")
-    arr = np.asarray(k)
-    if arr.dtype == bool or not (np.issubdtype(arr.dtype, np.integer) or np.issubdtype(arr.dtype, np.floating)):
-        raise ValueError(f"reduced frequency k must be real, got {k!r}")
-    arr = arr.astype(float)
+    arr = real_array("reduced frequency k", k, "a real number or array")
     bad = np.isnan(arr) | (arr < 0)
     if bad.any():
-        raise ValueError(f"reduced frequency k must be >= 0 and not NaN, got {arr[bad].ravel()[0]!r}")
+        raise ValueError(
+            f"reduced frequency k must be >= 0 (finite, or +inf) and not NaN, got {float(arr[bad].ravel()[0])!r}"
+        )
     return arr
 
 

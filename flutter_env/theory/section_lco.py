@@ -47,11 +47,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq, root
 
-from .._checks import real_number
+from .._checks import MAX_STEPS_PER_CALL, integer, real_number
 from .._repr import short_repr
 from ..structure.section import SectionParameters
-from .jones import jones_eigenvalues, jones_state_space
-from .theodorsen import flutter_speed
+from .jones import jones_eigenvalues, jones_state_space, real_array
+from .theodorsen import check_speed, flutter_speed
 
 __all__ = [
     "HarmonicBalanceLCO",
@@ -69,6 +69,82 @@ DIRECTIONS = ("up", "down", "both")
 RTOL, ATOL = 1e-10, 1e-12
 SAMPLES_PER_PERIOD = 256
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(64)
+#: U/U_F an LCO analysis accepts: from far below flutter (subcritical cycles of a
+#: freeplay) to ten times the flutter speed.
+U_RATIO_RANGE = (0.01, 10.0)
+#: |α − α0| (rad) up to which a motion counts as bounded (and harmonic balance looks for
+#: branches): from 1e-6 rad to π/2, a quarter turn.
+MAX_PITCH_LIMIT = math.pi / 2
+#: The amplitude tolerance of the convergence criterion (relative).
+TOL_RANGE = (1e-12, 0.5)
+#: The most odd harmonics of harmonic balance: 2H − 1 = 127 is the highest order the
+#: 256 samples a period resolve (Nyquist).
+MAX_HARMONICS = SAMPLES_PER_PERIOD // 4
+#: The largest |component| of an initial state (semichords, rad, and their rates per ω_α t).
+STATE_BOUND = 1e3
+#: The most speeds of one :func:`lco_sweep` (each one time integration).
+MAX_SWEEP_POINTS = 1000
+
+
+# ---------------------------------------------------------------------------
+# Argument checks (shared with the panel model's limit cycles)
+# ---------------------------------------------------------------------------
+
+
+def check_U_ratio(name: str, value) -> float:
+    """U/U_F in :data:`U_RATIO_RANGE`, or ValueError naming ``name``."""
+    return real_number(name, value, low=U_RATIO_RANGE[0], high=U_RATIO_RANGE[1], why="U/U_F")
+
+
+def check_tol(value) -> float:
+    """The relative amplitude tolerance in :data:`TOL_RANGE`."""
+    return real_number("tol", value, low=TOL_RANGE[0], high=TOL_RANGE[1], why="relative to the amplitude")
+
+
+def check_max_pitch(value) -> float:
+    """|α − α0| of an unbounded motion, in [1e-6, π/2]."""
+    return real_number("max_pitch", value, low=1e-6, high=MAX_PITCH_LIMIT, why="rad")
+
+
+def check_state(value, names: tuple[str, ...]) -> np.ndarray:
+    """An initial state: len(names) finite real numbers, each |x| ≤ :data:`STATE_BOUND`."""
+    what = f"initial_state must be {len(names)} finite numbers ({', '.join(names)})"
+    try:
+        state = real_array("initial_state", value)
+    except ValueError:
+        raise ValueError(f"{what}, got {value!r}") from None
+    if state.shape != (len(names),) or not np.all(np.isfinite(state)):
+        raise ValueError(f"{what}, got {value!r}")
+    if np.max(np.abs(state)) > STATE_BOUND:
+        raise ValueError(f"{what} of magnitude at most {STATE_BOUND:g}, got {value!r}")
+    return state
+
+
+def _pitch_stiffening(params: SectionParameters, max_pitch: float) -> float:
+    """√ of the pitch spring's largest slope 1 + 3|β_α| d² for deflections d ≤ max_pitch: how much
+    faster than the linear section a bounded motion can oscillate."""
+    return math.sqrt(1.0 + 3.0 * abs(params.beta_alpha) * max_pitch**2)
+
+
+def integration_steps(params: SectionParameters, A, max_time: float, max_pitch: float, speed: float) -> int:
+    """The nominal steps of integrating ẋ = A x + g w(α) over ``max_time``, refused beyond
+    :data:`~flutter_env._checks.MAX_STEPS_PER_CALL`.
+
+    One step per unit of the fastest time scale: 1/max(ρ(A), 1), ρ the spectral radius,
+    shortened by the pitch spring's stiffening up to ``max_pitch``; DOP853 at rtol 1e-10
+    takes 0.2-1.4 of them (measured on the LPW and textbook sections, μ up to 1e4).
+    """
+    rate = max(float(np.max(np.abs(np.linalg.eigvals(np.asarray(A))))), 1.0)
+    factor = _pitch_stiffening(params, max_pitch)
+    n = max_time * rate * factor
+    if n > MAX_STEPS_PER_CALL:
+        raise ValueError(
+            f"max_time = {max_time:g} is about {n:.3g} integration steps: the section's fastest time scale at"
+            f" U_ratio * flutter_speed_value = {speed:.4g} is 1/{rate * factor:.3g} (its pitch spring, beta_alpha ="
+            f" {params.beta_alpha:g}, {factor:.3g} times stiffer at max_pitch = {max_pitch:g}); a single call may take"
+            f" at most {MAX_STEPS_PER_CALL:,} steps (flutter_env._checks.MAX_STEPS_PER_CALL)"
+        )
+    return int(math.ceil(n))
 
 
 # ---------------------------------------------------------------------------
@@ -311,13 +387,15 @@ def harmonic_balance_lco(
     params : SectionParameters
         Needs α0 = 0 (a symmetric spring: only odd harmonics, no mean).
     U_ratio : float
-        U/U_F > 0.
+        U/U_F, in [0.01, 10] (``U_RATIO_RANGE``).
     n_harmonics : int
-        Odd harmonics 1, 3, …, 2 n_harmonics − 1 retained (1: describing function).
+        Odd harmonics 1, 3, …, 2 n_harmonics − 1 retained (1: describing function),
+        an integer in [1, 64] (``MAX_HARMONICS``: 127 is the highest order that the
+        256 samples a period resolve).
     max_pitch : float
-        Branches are searched for first-harmonic amplitudes up to this (rad).
+        Branches are searched for first-harmonic amplitudes up to this (rad), in [1e-6, π/2].
     flutter_speed_value : float, optional
-        The linear U_F/(b ω_α), if already known (:func:`jones_flutter_speed`).
+        The linear U_F/(b ω_α), if already known (:func:`jones_flutter_speed`), in [1e-3, 1e6].
 
     Returns
     -------
@@ -328,10 +406,11 @@ def harmonic_balance_lco(
     """
     if params.alpha0 != 0.0:
         raise ValueError(f"harmonic balance here needs a symmetric spring (alpha0 = 0), got alpha0={params.alpha0!r}")
-    U_ratio = real_number("U_ratio", U_ratio, positive=True)
-    max_pitch = real_number("max_pitch", max_pitch, positive=True)
-    if isinstance(n_harmonics, bool) or not isinstance(n_harmonics, (int, np.integer)) or n_harmonics < 1:
-        raise ValueError(f"n_harmonics must be an integer >= 1, got {n_harmonics!r}")
+    U_ratio = check_U_ratio("U_ratio", U_ratio)
+    max_pitch = check_max_pitch(max_pitch)
+    n_harmonics = integer("n_harmonics", n_harmonics, low=1, high=MAX_HARMONICS, why="odd harmonics 1, 3, ...")
+    if flutter_speed_value is not None:
+        flutter_speed_value = check_speed("flutter_speed_value", flutter_speed_value)
     uf = jones_flutter_speed(params) if flutter_speed_value is None else flutter_speed_value
     speed = U_ratio * uf
     if max_pitch <= params.freeplay:
@@ -419,12 +498,7 @@ def _default_state(params: SectionParameters) -> np.ndarray:
 
 
 def _check_state(initial_state) -> np.ndarray:
-    state = np.asarray(initial_state, dtype=float)
-    if state.shape != (6,) or not np.all(np.isfinite(state)):
-        raise ValueError(
-            f"initial_state must be 6 finite numbers (xi, alpha, xi', alpha', x1, x2), got {initial_state!r}"
-        )
-    return state
+    return check_state(initial_state, ("xi", "alpha", "xi'", "alpha'", "x1", "x2"))
 
 
 def _extremum_event(index: int, direction: int):
@@ -482,19 +556,26 @@ def section_lco(
     ----------
     params : SectionParameters
     U_ratio : float
-        U/U_F > 0, U_F the linear Jones flutter speed (:func:`jones_flutter_speed`).
+        U/U_F in [0.01, 10], U_F the linear Jones flutter speed (:func:`jones_flutter_speed`).
     initial_state : array_like, optional
-        (ξ, α, ξ', α', x₁, x₂) at τ = 0; default α = α0 + δ + 0.05 rad, the rest zero.
+        (ξ, α, ξ', α', x₁, x₂) at τ = 0, each finite and of magnitude ≤ 1e3; default
+        α = α0 + δ + 0.05 rad, the rest zero.
     tol : float
-        Relative amplitude tolerance of the convergence criterion (module docstring).
+        Relative amplitude tolerance of the convergence criterion (module docstring),
+        in [1e-12, 0.5].
     max_time : float
-        Longest nondimensional time ω_α t to integrate.
+        Longest nondimensional time ω_α t to integrate, > 0. Bounded before the
+        integration starts: max_time times the section's fastest rate (the spectral
+        radius of A, at least 1, times the pitch spring's stiffening √(1 + 3|β_α|
+        max_pitch²)) — about the integrator's step count — must not exceed
+        :data:`~flutter_env._checks.MAX_STEPS_PER_CALL` (10⁶; the default 2e4 is
+        about 1e5 of them for LPW's section with β_α = 3).
     max_pitch : float
-        |α − α0| beyond which the motion counts as unbounded (rad).
+        |α − α0| beyond which the motion counts as unbounded (rad), in [1e-6, π/2].
     harmonic_balance : bool
         Also compute :func:`harmonic_balance_lco` (when α0 = 0).
     flutter_speed_value : float, optional
-        U_F/(b ω_α) if already known.
+        U_F/(b ω_α) if already known, in [1e-3, 1e6].
 
     Returns
     -------
@@ -502,10 +583,21 @@ def section_lco(
     """
     if not isinstance(params, SectionParameters):
         raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
-    U_ratio = real_number("U_ratio", U_ratio, positive=True)
-    tol = real_number("tol", tol, positive=True)
-    max_time = real_number("max_time", max_time, positive=True)
-    max_pitch = real_number("max_pitch", max_pitch, positive=True)
+    U_ratio = check_U_ratio("U_ratio", U_ratio)
+    tol = check_tol(tol)
+    max_time = real_number(
+        "max_time",
+        max_time,
+        low=0.0,
+        high=float(MAX_STEPS_PER_CALL),
+        low_open=True,
+        why=f"omega_alpha t: at least one integration step each, and a call may take {MAX_STEPS_PER_CALL:,} steps",
+    )
+    max_pitch = check_max_pitch(max_pitch)
+    if not isinstance(harmonic_balance, (bool, np.bool_)):
+        raise ValueError(f"harmonic_balance must be True or False, got {harmonic_balance!r}")
+    if flutter_speed_value is not None:
+        flutter_speed_value = check_speed("flutter_speed_value", flutter_speed_value)
     state = _default_state(params) if initial_state is None else _check_state(initial_state)
     start = state.copy()
     start.setflags(write=False)
@@ -513,6 +605,7 @@ def section_lco(
     speed = U_ratio * uf
     system = jones_state_space(params, speed)
     A = np.asarray(system.A)
+    integration_steps(params, A, max_time, max_pitch, speed)
     g = np.asarray(system.pitch_spring_column)
     beta, gap, alpha0 = params.beta_alpha, params.freeplay, params.alpha0
 
@@ -650,28 +743,60 @@ def lco_sweep(
     ----------
     params : SectionParameters
     U_ratios : array_like
-        Speeds U/U_F (> 0); sorted here: ascending for "up", descending for
-        "down", "both" runs up then down (the top speed computed on both legs).
+        Speeds U/U_F, each in [0.01, 10], at most 1000 of them (``MAX_SWEEP_POINTS``);
+        sorted here: ascending for "up", descending for "down", "both" runs up then
+        down (the top speed computed on both legs).
     direction : {"up", "down", "both"}
     initial_state : array_like, optional
         State of the first point (default as in :func:`section_lco`).
     disturbance : float
-        α kick (rad) after a point that came to rest.
+        α kick (rad) after a point that came to rest, in (0, 0.5].
     progress : callable, optional
         Called with each LCOResult as it is done.
     options
-        Passed to :func:`section_lco`.
+        Passed to :func:`section_lco` (``tol``, ``max_time``, ``max_pitch``,
+        ``harmonic_balance``, ``flutter_speed_value``), checked before the first
+        point is run: each point is one call of at most
+        :data:`~flutter_env._checks.MAX_STEPS_PER_CALL` integration steps
+        (:func:`section_lco`), checked at the top speed.
     """
+    if not isinstance(params, SectionParameters):
+        raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
     if direction not in DIRECTIONS:
         raise ValueError(f"direction must be one of {DIRECTIONS}, got {direction!r}")
-    ratios = np.asarray(U_ratios, dtype=float)
+    ratios = real_array("U_ratios", U_ratios)
     if ratios.ndim != 1 or ratios.size == 0 or not np.all(np.isfinite(ratios)) or np.any(ratios <= 0):
         raise ValueError(f"U_ratios must be a non-empty 1-D array of positive finite values, got {U_ratios!r}")
-    disturbance = real_number("disturbance", disturbance, positive=True)
+    if ratios.size > MAX_SWEEP_POINTS:
+        raise ValueError(f"U_ratios must hold at most {MAX_SWEEP_POINTS} speeds, got {ratios.size}")
+    for ratio in (ratios.min(), ratios.max()):
+        check_U_ratio("U_ratios", float(ratio))
+    disturbance = real_number("disturbance", disturbance, low=0.0, high=0.5, low_open=True, why="rad")
+    if progress is not None and not callable(progress):
+        raise TypeError(f"progress must be callable or None, got {progress!r}")
+    unknown = sorted(set(options) - {"tol", "max_time", "max_pitch", "harmonic_balance", "flutter_speed_value"})
+    if unknown:
+        raise TypeError(
+            f"lco_sweep got unexpected options {unknown} (section_lco's are tol, max_time, max_pitch, "
+            "harmonic_balance, flutter_speed_value)"
+        )
+    check_tol(options.get("tol", 1e-5))
+    max_time = real_number(
+        "max_time",
+        options.get("max_time", 2e4),
+        low=0.0,
+        high=float(MAX_STEPS_PER_CALL),
+        low_open=True,
+        why=f"omega_alpha t: at least one integration step each, and a call may take {MAX_STEPS_PER_CALL:,} steps",
+    )
+    max_pitch = check_max_pitch(options.get("max_pitch", 1.0))
+    uf = options.pop("flutter_speed_value", None)
+    uf = jones_flutter_speed(params) if uf is None else check_speed("flutter_speed_value", uf)
+    state = None if initial_state is None else _check_state(initial_state)
+    top = float(ratios.max()) * uf
+    integration_steps(params, jones_state_space(params, top).A, max_time, max_pitch, top)
     up, down = np.sort(ratios), np.sort(ratios)[::-1]
     legs = {"up": [("up", up)], "down": [("down", down)], "both": [("up", up), ("down", down)]}[direction]
-    uf = options.pop("flutter_speed_value", None) or jones_flutter_speed(params)
-    state = None if initial_state is None else _check_state(initial_state)
     points, labels = [], []
     for label, leg in legs:
         for ratio in leg:

@@ -43,10 +43,10 @@ import numpy as np
 from scipy.optimize import brentq, linear_sum_assignment
 from scipy.special import hankel2, hankel2e
 
-from .._checks import real_number
+from .._checks import integer, real_number
 from .._repr import short_repr
 from ..structure.section import SectionParameters
-from .jones import _reduced_frequency, jones_circulation_function, jones_eigenvalues
+from .jones import _reduced_frequency, jones_circulation_function, jones_eigenvalues, real_array
 
 __all__ = [
     "FlutterResult",
@@ -61,6 +61,13 @@ AEROS = ("theodorsen", "jones")
 METHODS = {"theodorsen": ("pk", "k"), "jones": ("eigen", "pk", "k")}
 # Speed brackets are refined to this relative width (the flutter speed is good to ≤ 1e-6).
 SPEED_XTOL = 1e-11
+#: The reduced speeds U/(b ω_α) an analysis accepts (a grid's speeds, its top, a given
+#: flutter speed): flutter speeds scale as √μ (the default top 4 √(μ r_α²) is at most 8e5
+#: for μ ≤ 1e10, r_α² ≤ 4), and the loads stay representable over the whole range.
+SPEED_RANGE = (1e-3, 1e6)
+SPEED_WHY = "U/(b omega_alpha); flutter speeds scale as sqrt(mu)"
+#: The most speeds of one flutter analysis (p-k: about 17 s for 10^4 speeds).
+MAX_SPEEDS = 10_000
 
 
 def theodorsen_function(k) -> np.ndarray:
@@ -69,14 +76,18 @@ def theodorsen_function(k) -> np.ndarray:
     Parameters
     ----------
     k : array_like
-        Reduced frequency ω b / U ≥ 0; C(0) = 1 and C(∞) = ½ (``np.inf``) are
-        the limits.
+        Reduced frequency ω b / U: finite and ≥ 0, or ``np.inf``; C(0) = 1 and
+        C(∞) = ½ are the limits.
 
     Returns
     -------
     ndarray of complex
-        C(k), same shape as ``k``. The exponentially scaled Hankel functions
-        ``hankel2e`` are used: their common factor e^{ik} cancels in the ratio.
+        C(k), same shape as ``k``, finite for every accepted k. The exponentially
+        scaled Hankel functions ``hankel2e`` are used: their common factor e^{ik}
+        cancels in the ratio. Where they under- or overflow (k below about 1e-308,
+        where C = 1 to rounding, and k above about 1e15) the limits take over: C = 1,
+        and the large-k expansion C = ½ − i/(8k) + O(k⁻²) (from Hankel's asymptotic
+        series; its O(k⁻²) term is below 1e-30 there).
 
     Raises
     ------
@@ -88,9 +99,16 @@ def theodorsen_function(k) -> np.ndarray:
     zero = k == 0.0
     infinite = np.isinf(k)
     regular = ~(zero | infinite)
-    h1 = hankel2e(1, k[regular])
-    h0 = hankel2e(0, k[regular])
-    out[regular] = h1 / (h1 + 1j * h0)
+    kr = k[regular]
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore"):
+        h1 = hankel2e(1, kr)
+        h0 = hankel2e(0, kr)
+        ratio = h1 / (h1 + 1j * h0)
+    lost = ~np.isfinite(ratio)
+    if lost.any():  # the Hankel functions under- or overflow: the limits
+        large = kr[lost] > 1.0
+        ratio[lost] = np.where(large, 0.5 - 0.125j / np.where(large, kr[lost], 1.0), 1.0)
+    out[regular] = ratio
     out[zero] = 1.0
     out[infinite] = 0.5
     return out
@@ -471,18 +489,39 @@ def _jones_flutter(params, speeds):
 
 def _speed_grid(params: SectionParameters, speeds, speed_max, n_speeds) -> np.ndarray:
     if speeds is not None:
-        grid = np.asarray(speeds, dtype=float)
-        if grid.ndim != 1 or grid.size < 2 or not np.all(np.isfinite(grid)) or np.any(grid <= 0):
+        grid = _speed_array(speeds)
+        if grid.ndim != 1 or grid.size < 2:
             raise ValueError(f"speeds must be a 1-D array of at least 2 positive finite values, got {speeds!r}")
+        if grid.size > MAX_SPEEDS:
+            raise ValueError(f"speeds must hold at most {MAX_SPEEDS:,} values, got {grid.size:,}")
+        if not np.all(np.isfinite(grid)) or np.any(grid <= 0):
+            raise ValueError(f"speeds must be a 1-D array of at least 2 positive finite values, got {speeds!r}")
+        low, high = SPEED_RANGE
+        outside = (grid < low) | (grid > high)
+        if outside.any():
+            raise ValueError(
+                f"speeds must lie in [{low:g}, {high:g}] (U/(b omega_alpha)), got {float(grid[outside][0])!r}"
+                " among them"
+            )
         if np.any(np.diff(grid) <= 0):
             raise ValueError("speeds must be strictly increasing")
         return grid
     if speed_max is None:
         speed_max = 4.0 * math.sqrt(params.mu * params.r_alpha2)
-    speed_max = real_number("speed_max", speed_max, positive=True)
-    if isinstance(n_speeds, bool) or not isinstance(n_speeds, (int, np.integer)) or n_speeds < 2:
-        raise ValueError(f"n_speeds must be an integer >= 2, got {n_speeds!r}")
+    else:
+        speed_max = check_speed("speed_max", speed_max)
+    n_speeds = integer("n_speeds", n_speeds, low=2, high=MAX_SPEEDS)
     return np.linspace(speed_max / n_speeds, speed_max, n_speeds)
+
+
+def check_speed(name: str, value) -> float:
+    """A reduced speed U/(b ω_α) in :data:`SPEED_RANGE`, or ValueError naming ``name``."""
+    return real_number(name, value, low=SPEED_RANGE[0], high=SPEED_RANGE[1], why=SPEED_WHY)
+
+
+def _speed_array(speeds) -> np.ndarray:
+    """``speeds`` as a float array; only real numbers (no strings, booleans, None or complex)."""
+    return real_array("speeds", speeds, "a 1-D array of real numbers")
 
 
 def flutter_speed(
@@ -511,9 +550,14 @@ def flutter_speed(
         for Jones.
     speeds : array_like, optional
         Increasing U/(b ω_α) at which the curves are evaluated ("pk", "eigen") and
-        between which the crossing is bracketed. Default: ``n_speeds`` points up
+        between which the crossing is bracketed, at most 10⁴ of them (``MAX_SPEEDS``),
+        each in [1e-3, 1e6] (``SPEED_RANGE``). Default: ``n_speeds`` points up
         to ``speed_max`` (default 4 √(μ r_α²)). For "k" the reduced frequencies
         are chosen to cover the same speed range.
+    speed_max : float, optional
+        The top of the default grid, in [1e-3, 1e6].
+    n_speeds : int
+        Points of the default grid, an integer in [2, 10⁴] (200 take about 0.3 s of p-k).
     circulation : callable or load model, optional
         A circulation function k ↦ C(k) (vectorised, k ≥ 0) to use in place of
         the aero's own in the p-k and k methods, with Theodorsen's load structure

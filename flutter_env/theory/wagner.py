@@ -22,6 +22,8 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.special import ive, kve
 
+from .jones import real_array
+
 __all__ = ["jones_wagner_function", "wagner_function"]
 
 
@@ -34,26 +36,46 @@ def _branch_cut_density(x: float) -> float:
     return math.exp(-2.0 * x) / (x * x * (math.exp(-4.0 * x) * (k0 - k1) ** 2 + math.pi**2 * (i0 + i1) ** 2))
 
 
+#: The most distances one call of :func:`wagner_function` evaluates (one adaptive
+#: quadrature each, about 14 ms: 10^4 take about 2 minutes).
+MAX_POINTS = 10_000
+
+
+def _distance(s) -> np.ndarray:
+    """s as a float array, checked: real (no booleans, strings, None or complex), finite, ≥ 0."""
+    arr = real_array("s", s, "a real number or array, finite and >= 0")
+    if np.any(~np.isfinite(arr)) or np.any(arr < 0):
+        raise ValueError(f"s must be finite and >= 0, got {s!r}")
+    return arr
+
+
 def wagner_function(s) -> np.ndarray:
     """Wagner's function Φ(s), exactly (module docstring: the branch-cut integral).
 
     Parameters
     ----------
     s : array_like
-        Distance travelled since the start, in semichords, ≥ 0.
+        Distance travelled since the start, in semichords: finite and ≥ 0, at most
+        ``MAX_POINTS`` (10⁴) values.
 
     Returns
     -------
     ndarray
         Φ(s), same shape; adaptive quadrature to about 1e-12.
+
+    Raises
+    ------
+    ValueError
+        For a negative, non-finite, boolean, complex or non-numeric s, or too many values.
     """
-    s_arr = np.asarray(s, dtype=float)
-    if np.any(~np.isfinite(s_arr)) or np.any(s_arr < 0):
-        raise ValueError(f"s must be finite and >= 0, got {s!r}")
+    s_arr = _distance(s)
+    if s_arr.size > MAX_POINTS:
+        raise ValueError(f"s must hold at most {MAX_POINTS:,} values (one quadrature each), got {s_arr.size:,}")
     out = np.empty(s_arr.shape)
     for idx, value in np.ndenumerate(s_arr):
+        v = float(value)
         integral = sum(
-            quad(lambda x, v=value: math.exp(-x * v) * _branch_cut_density(x), lo, hi, limit=200, epsabs=1e-14)[0]
+            quad(lambda x, v=v: math.exp(-x * v) * _branch_cut_density(x), lo, hi, limit=200, epsabs=1e-14)[0]
             for lo, hi in ((0.0, 1e-3), (1e-3, 0.1), (0.1, 1.0), (1.0, 10.0), (10.0, 60.0))
         )
         out[idx] = 1.0 - integral
@@ -61,6 +83,9 @@ def wagner_function(s) -> np.ndarray:
 
 
 def jones_wagner_function(s) -> np.ndarray:
-    """R. T. Jones's approximation 1 − 0.165 e^{−0.0455 s} − 0.335 e^{−0.3 s}."""
-    s = np.asarray(s, dtype=float)
+    """R. T. Jones's approximation 1 − 0.165 e^{−0.0455 s} − 0.335 e^{−0.3 s}.
+
+    ``s`` (semichords) is checked as by :func:`wagner_function`: finite and ≥ 0.
+    """
+    s = _distance(s)
     return 1.0 - 0.165 * np.exp(-0.0455 * s) - 0.335 * np.exp(-0.3 * s)
