@@ -7,7 +7,8 @@ condition, the moving wall, fixed-point ∂φ/∂t; wake models in :mod:`.wake`,
 in :mod:`.far_wake`). The onset velocity of both is defined once, in :mod:`.inflow`.
 For a contour that deforms step by step, :mod:`.engines` (the dense reference) and
 :mod:`.lowrank` (the compiled low-rank update of one factorisation) solve the steady
-system again, the quasi-steady flow of the paper's model.
+system again, the quasi-steady flow of the paper's model. Continuous turbulence (the Dryden
+and von Kármán shaping filters, sampled exactly): :mod:`.turbulence`.
 """
 
 from .contour import FlowError, points_inside
@@ -21,6 +22,7 @@ from .panel import (
     solve,
 )
 from .streamlines import Streamline, streamline
+from .turbulence import TurbulenceFilter, dryden_spectrum, von_karman_spectrum
 from .unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow, UnsteadyStep, steady_loads
 
 __all__ = [
@@ -28,9 +30,11 @@ __all__ = [
     "Kinematics",
     "PanelSolution",
     "Streamline",
+    "TurbulenceFilter",
     "UnsteadyConfig",
     "UnsteadyFlow",
     "UnsteadyStep",
+    "dryden_spectrum",
     "influence_matrix",
     "inward_normals",
     "node_potential",
@@ -40,4 +44,5 @@ __all__ = [
     "solve",
     "steady_loads",
     "streamline",
+    "von_karman_spectrum",
 ]

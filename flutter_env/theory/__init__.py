@@ -6,10 +6,13 @@ panel models are validated against and the design models of the controllers.
 - :mod:`.jones`: R. T. Jones's exponential approximation of Wagner's function as a
   state-space section model;
 - :mod:`.wagner`: Wagner's indicial function, exactly, and Jones's fit;
+- :mod:`.gusts`: the gust responses of the flat plate: Küssner's indicial function
+  (sharp-edged gust, exactly and by the Sears–Sparks fit) and Sears's function;
 - :mod:`.section_lco`: limit cycles of the section with a nonlinear pitch spring on
   Jones's model (time integration, harmonic balance).
 """
 
+from .gusts import kussner_function, kussner_jones, sears_function, sears_sparks
 from .jones import JonesStateSpace, jones_circulation_function, jones_eigenvalues, jones_state_space
 from .section_lco import (
     HarmonicBalanceLCO,
@@ -47,7 +50,11 @@ __all__ = [
     "jones_flutter_speed",
     "jones_state_space",
     "jones_wagner_function",
+    "kussner_function",
+    "kussner_jones",
     "lco_sweep",
+    "sears_function",
+    "sears_sparks",
     "section_lco",
     "theodorsen_function",
     "theodorsen_loads",
