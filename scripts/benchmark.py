@@ -53,6 +53,10 @@ Sections (``--sections``, default all):
     influence at the moved points; against the whole compiled kernel per
     env-substep (N = 16: one block, one thread). Their sum bounds what two
     cores could reach if everything else cost nothing.
+(h) the cost of a gust: one ``gym.make("AirfoilFlutterForcing-v1")`` env without a
+    gust, with von Kármán turbulence (``gust="von_karman"``) and with a 1 - cos gust,
+    blocks alternating, the ratio taken block by block; and the compiled kernel alone
+    (``UnsteadyRun.run``, N = 16, 20 substeps) with and without a sampled gust.
 
 Timings on a shared machine are noisy: every figure is a median over
 repeated blocks, compared things alternate block by block, ratios are taken
@@ -94,7 +98,7 @@ def _parse(argv=None):
     p.add_argument("--kernel-threads", default="1,2", help="numba kernel thread counts for (b) (default 1,2)")
     p.add_argument("--profile", action="store_true", help="also profile a v1 vector-env step and a v1 substep")
     p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (a) (n = 8 P)")
-    p.add_argument("--sections", default="abcdefg", help="which sections to run, e.g. 'be' (default: abcdefg)")
+    p.add_argument("--sections", default="abcdefgh", help="which sections to run, e.g. 'be' (default: abcdefgh)")
     return p.parse_args(argv)
 
 
@@ -419,6 +423,83 @@ def bench_single(quick: bool) -> dict:
         out[name]["substeps_per_s"] = S * out[name]["env_steps_per_s"]
         env.close()
     return out
+
+
+# -- (h) the cost of a gust -------------------------------------------------------------
+
+
+def bench_gust(quick: bool) -> dict:
+    """(h) a v1 env step and the compiled kernel with and without a gust, alternating blocks."""
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401
+    from flutter_env.aero.inflow import Gust
+    from flutter_env.envs import v1_config
+    from flutter_env.models.unsteady import fast as uf
+
+    envs = {
+        "none": gym.make("AirfoilFlutterForcing-v1"),
+        "von_karman": gym.make("AirfoilFlutterForcing-v1", gust="von_karman"),
+        "one_minus_cosine": gym.make("AirfoilFlutterForcing-v1", gust="one_minus_cosine"),
+    }
+    rng = np.random.default_rng(0)
+    for env in envs.values():
+        env.reset(seed=0)
+        env.step(env.action_space.sample())
+    repeats = 4 if quick else 10
+    steps = 10 if quick else 25
+    times = {k: [] for k in envs}
+    for _ in range(repeats):
+        for name, env in envs.items():
+            t = time.perf_counter()
+            for _ in range(steps):
+                _, _, term, trunc, _ = env.step(rng.uniform(-1, 1, 1).astype(np.float32))
+                if term or trunc:
+                    env.reset()
+            times[name].append((time.perf_counter() - t) / steps)
+    out = {"env": {}, "kernel": {}}
+    base = np.asarray(times["none"])
+    for name in envs:
+        ratio = np.asarray(times[name]) / base
+        out["env"][name] = {"s_per_step": _median(times[name]), "ratio": _median(ratio)}
+        envs[name].close()
+    # the kernel alone: N = 16 envs of one v1 model, with and without a sampled gust
+    model = FlutterModel(v1_config())
+    _start(model, "v1")
+    N, S = 16, 20
+    runs = {}
+    for name in ("none", "sampled"):
+        run = uf.UnsteadyRun(model, N)
+        for e in range(N):
+            run.load(e, model)
+            if name == "sampled":
+                run.set_gust(e, Gust.sampled(0.01 * rng.standard_normal(20_000), 0.1, origin=-4.0))
+        runs[name] = run
+    active = np.ones(N, dtype=bool)
+    kt = {k: [] for k in runs}
+    for run in runs.values():
+        run.run(S, active)
+    for _ in range(repeats):
+        for name, run in runs.items():
+            for e in range(N):  # the same start every block
+                run.load(e, model)
+            t = time.perf_counter()
+            run.run(S, active)
+            kt[name].append((time.perf_counter() - t) / (N * S))
+    kb = np.asarray(kt["none"])
+    for name in runs:
+        out["kernel"][name] = {
+            "us_per_env_substep": 1e6 * _median(kt[name]),
+            "ratio": _median(np.asarray(kt[name]) / kb),
+        }
+    return out
+
+
+def _print_gust(r: dict) -> None:
+    for name, x in r["env"].items():
+        print(f"  env step, gust {name:<17} {1e3 * x['s_per_step']:8.2f} ms   ratio to none {x['ratio']:.3f}")
+    for name, x in r["kernel"].items():
+        print(f"  kernel, gust {name:<20} {x['us_per_env_substep']:8.1f} us/env-substep   ratio {x['ratio']:.3f}")
 
 
 # -- (d) PPO ----------------------------------------------------------------------------
@@ -1031,6 +1112,11 @@ def main(args) -> dict:
         print("\n(g) the fixed arithmetic of a substep (one env, one thread) against the whole kernel")
         res["floor"] = bench_floor(args.quick)
         save()
+    if "h" in sections:
+        print("\n(h) the cost of a gust (AirfoilFlutterForcing-v1, blocks alternating)")
+        res["gust"] = bench_gust(args.quick)
+        _print_gust(res["gust"])
+        save()
     if args.profile:
         res["profile_v1"] = profile_v1(args.quick)
         save()
@@ -1050,6 +1136,9 @@ def main(args) -> dict:
     for env_id, r in res.get("ppo", {}).get("ids", {}).items():
         t = r["time_163840_s"]
         print(f"  PPO {env_id}: 163,840 steps in {t / 60:.1f} min <= 5 min: {_target(t <= 300)}")
+    for name, x in res.get("gust", {}).get("env", {}).items():
+        if name != "none":
+            print(f"  gust {name}: v1 env step x{x['ratio']:.3f} <= 1.15: {_target(x['ratio'] <= 1.15)}")
     cold = res.get("compile", {}).get("cold", {})
     if "stages" in cold:
         warm = res["compile"]["warm"]["total_wall_s"]

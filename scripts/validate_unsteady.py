@@ -19,13 +19,21 @@ Computes, on thin symmetric NACA 00tt sections of chord 2 (b = 1, U∞ = ρ = 1)
   the springs (zero of time-simulation growth rates), and the p-k method with
   the panel model's own measured C(k); for the textbook set the convergence of
   U_F in Δt, n, thickness and wake length;
+* ``kussner``, ``sears``, ``section_gust``: the section in a vertical gust
+  (scripts/validation_gusts.py): Küssner's lift on NACA 0002 entering a sharp-edged
+  gust (front at the leading edge at s = 0) at s = 1, 2, 4, 6, 10, 20 and its
+  convergence in Δs; Sears's function (first-harmonic lift in a sinusoidal gust at
+  the mid-chord) at k = 0.05-1 on NACA 0001, 0002, 0004 (extrapolated to zero
+  thickness) and 0012; the LPW section on linear springs at 0.7 of each model's own
+  U_F in a sinusoidal gust, the panel model against the linear Theodorsen-Sears model;
 * ``lco``: the Lee-Price-Wong section with the cubic pitch spring β_α = 3 at
   U/U_F = 1.05-1.2 (each model's own U_F), the panel model against the Jones
   model, and the measured causes of the difference (aerodynamic nonlinearity
   by the amplitude scaling with β, thickness, the wake (truncated, no far wake), time step, panels).
 
 ``--quick`` (under 3 minutes on 2 cores) runs a reduced set: Wagner at 2 and 4 %,
-C(k) at four k, the textbook flutter speed and one LCO of the textbook section.
+C(k) at four k, the textbook flutter speed, Küssner and Sears on NACA 0002 (three
+cycles) and one LCO of the textbook section.
 The figures of docs/unsteady_validation/ and its JSON were made by
 
     python scripts/validate_unsteady.py --figures docs/unsteady_validation \\
@@ -55,6 +63,7 @@ from types import SimpleNamespace  # noqa: E402
 
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
+from validation_gusts import gust_part, gust_task
 from validation_report import figures, own_circulation_of, own_measured_loads_of, tables
 
 from flutter_env.analysis import (  # noqa: E402
@@ -122,7 +131,7 @@ def task(item):
         return panel_section_lco(kw.pop("params"), kw.pop("U_ratio"), **kw)
     if kind == "sweep":
         return lco_sweep_panel(kw.pop("params"), kw.pop("U_ratios"), **kw)
-    raise ValueError(kind)
+    return gust_task(kind, kw)
 
 
 def lco_sweep_panel(params, U_ratios, *, initial_state=None, **options):
@@ -833,10 +842,15 @@ def main(argv=None) -> int:
     }
     if args.resume is not None:
         done = json.loads(args.resume.read_text())
-        if done.get("quick") != args.quick or done.get("run", record["run"]) != record["run"]:
+        same = {k: v for k, v in done.get("run", record["run"]).items() if k != "workers"}  # (no number depends on it)
+        if done.get("quick") != args.quick or same != {k: v for k, v in record["run"].items() if k != "workers"}:
             ap.error(f"--resume {args.resume}: that run's options differ from these")
+        command = record["command"]
         record = {**done, **{k: v for k, v in record.items() if k not in done}}
-        record["resumed_from"] = str(args.resume)
+        # the parts in the record keep the command and time that made them; this run's are added
+        record["resumed_from"] = args.resume.name
+        record["resumed_by"] = command
+        record["seconds_before_resume"] = done.get("seconds_before_resume", done.get("seconds"))
 
     def checkpoint():  # the parts done so far, should a later one fail
         if args.json is not None:
@@ -855,9 +869,19 @@ def main(argv=None) -> int:
             checkpoint()
         else:
             own = (own_circulation_of(record), own_measured_loads_of(record))
-        record["lco"], record["lco_details"] = lco_part(
-            args.quick, executor, record["flutter"], record["flutter_details"], own
-        )
+        if "kussner" not in record:
+            (
+                record["kussner"],
+                record["kussner_details"],
+                record["sears"],
+                record["sears_details"],
+                record["section_gust"],
+            ) = gust_part(args.quick, lambda items, desc: run_all(items, executor, desc), record["flutter"])
+            checkpoint()
+        if "lco" not in record:
+            record["lco"], record["lco_details"] = lco_part(
+                args.quick, executor, record["flutter"], record["flutter_details"], own
+            )
     if args.json is not None:
         args.json.with_suffix(".partial.json").unlink(missing_ok=True)
     record["seconds"] = round(time.time() - T0, 1)

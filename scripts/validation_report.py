@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+from validation_gusts import gust_figures, gust_tables
 
 from flutter_env.analysis import (
     MeasuredCirculation,
@@ -170,6 +171,7 @@ def tables(record) -> str:
                 f"| {r['direction']} | {r['U_ratio']:g} | {r['pitch_amplitude']:.5f} | {r['status']}, {r['cycles']} "
                 f"| {r['jones']:.5f} | {_pct(r['pitch_amplitude'] / r['jones'] - 1)} |"
             )
+    lines += gust_tables(record)
     return "\n".join(lines) + "\n"
 
 
@@ -185,6 +187,8 @@ def figures(record, out: Path):
         name = draw(plt, record, out)
         if name:
             log(f"wrote {out / name}")
+    for name in gust_figures(plt, record, lambda fig, name: _save(plt, fig, out, name)):
+        log(f"wrote {out / name}")
 
 
 def _save(plt, fig, out: Path, name: str) -> str:

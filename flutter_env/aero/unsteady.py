@@ -67,7 +67,7 @@ from .._checks import real_number
 from ..geometry import validate_nodes
 from .contour import points_inside
 from .far_wake import fit_far_wake
-from .inflow import onset_velocity
+from .inflow import Gust, onset_velocity, panel_gust
 from .kernels import TWO_PI, paper_constant, potential_coefficients, velocity_coefficients
 from .panel import (
     FlowError,
@@ -231,8 +231,17 @@ class UnsteadyFlow:
     """
 
     def __init__(
-        self, nodes, config: UnsteadyConfig | None = None, kinematics: Kinematics | None = None, start: str = "steady"
+        self,
+        nodes,
+        config: UnsteadyConfig | None = None,
+        kinematics: Kinematics | None = None,
+        start: str = "steady",
+        gust: Gust | None = None,
     ):
+        if gust is not None and not isinstance(gust, Gust):
+            raise FlowError(f"gust must be a flutter_env.aero.inflow.Gust or None, got {gust!r}")
+        #: the vertical gust the flow is in (None: none); it may be replaced between steps
+        self.gust = gust
         if hasattr(nodes, "nodes"):
             nodes = nodes.nodes
         self.base = validate_nodes(nodes)
@@ -367,7 +376,8 @@ class UnsteadyFlow:
         released = G_inf - old.G_inf
         I_rel = old.I_released + old.G_released * cfg.U_inf * dt + released * self._wake_end_inertial(old, kin)
         # 2. the wall condition, the unsteady Kutta condition and Kelvin's theorem
-        gamma, s0, Q, verts = self._solve(z, vz, kin, verts, G, old.circulation, m)
+        t_new = (old.n + 1) * dt  # the gust's clock: the step count, as the compiled path reads it
+        gamma, s0, Q, verts = self._solve(z, vz, kin, verts, G, old.circulation, m, t_new)
         G = G.copy()
         A, B = self._ends(verts)
         G[0] = s0 * abs(B[0] - A[0])
@@ -380,7 +390,7 @@ class UnsteadyFlow:
             dphi = (3.0 * phi - 4.0 * hist[0] + hist[1]) / (2.0 * dt)
         else:
             dphi = (phi - hist[0]) / dt
-        p, F, M = self._loads(z, vz, kin, phi, dphi)
+        p, F, M = self._loads(z, vz, kin, phi, dphi, t_new)
         if not (np.all(np.isfinite(gamma)) and np.all(np.isfinite(phi)) and np.isfinite(F) and np.isfinite(M)):
             raise FlowError(
                 f"the flow turned non-finite at t = {old.t + dt:.6g} (kinematics {kin!r}); the state is left at"
@@ -458,6 +468,8 @@ class UnsteadyFlow:
             return old.wake_vertices, G, old.G_inf + leaving, None
         dt = cfg.dt
         P = old.wake_vertices.copy()  # inertial
+        if self.gust is not None:  # the gust moves the Lagrangian wake with it (vertically, inertial)
+            P = P + 1j * dt * self.gust.velocity(P.real, old.n * dt, cfg.U_inf)
         if cfg.wake == "inertial" or P.size == 1:
             P = P + cfg.U_inf * dt
         else:
@@ -569,7 +581,13 @@ class UnsteadyFlow:
         (:func:`~flutter_env.aero.inflow.onset_velocity`)."""
         return onset_velocity(self.config.U_inf, kin.alpha, kin.h_dot, kin.alpha_dot, zc, self.z_ref)
 
-    def _solve(self, z, vz, kin, verts, G, circ_old, m=None):
+    def _panel_gust(self, z, kin: Kinematics, t: float):
+        """The gust's mean velocity over each panel of the nodes z at time t
+        (:func:`~flutter_env.aero.inflow.gust_mean`), in body components, i w̄_g e^{iα}."""
+        w = panel_gust(self.gust, self._to_inertial(z, kin).real, t, self.config.U_inf)
+        return 1j * w * np.exp(1j * kin.alpha)
+
+    def _solve(self, z, vz, kin, verts, G, circ_old, m=None, t=0.0):
         """γ, s₀, Q and the wake vertices (element 0 attached to the trailing edge)."""
         cfg = self.config
         n = self.n
@@ -581,6 +599,8 @@ class UnsteadyFlow:
         n_out = 1j * e
         Q = float(np.sum((np.conj(v_mid) * n_out).real * L))
         W = self._onset(zc, kin) - v_mid
+        if self.gust is not None:
+            W = W + self._panel_gust(z, kin, t)
         u_extra = W + (Q / TWO_PI) / np.conj(zc - self.z_src)  # physical source velocity Q (z - z_s)/(2π|z - z_s|²)
         if cfg.wake != "body":
             verts = verts.copy()
@@ -680,7 +700,7 @@ class UnsteadyFlow:
         phi += (_circulation(z, gamma) + gw) * kin.alpha / TWO_PI
         return phi
 
-    def _loads(self, z, vz, kin, phi, dphi):
+    def _loads(self, z, vz, kin, phi, dphi, t=0.0):
         """Pressure at the panel midpoints, the force (inertial) and the moment about z_ref."""
         cfg = self.config
         d = np.diff(z)
@@ -694,11 +714,22 @@ class UnsteadyFlow:
         # the fluid velocity there: tangential from φ, normal that of the wall
         u_t = np.diff(phi) / L
         Vn = (np.conj(V_mid) * (n_out * rot)).real
-        u = (u_t * e + Vn * n_out) * rot
         dphi_mid = 0.5 * (dphi[:-1] + dphi[1:])
-        dphi_fixed = dphi_mid - (np.conj(V_mid) * u).real
-        speed2 = np.abs(u) ** 2
-        p = cfg.p_inf + cfg.rho * (0.5 * cfg.U_inf**2 - 0.5 * speed2 - dphi_fixed)
+        if self.gust is None:
+            u = (u_t * e + Vn * n_out) * rot
+            dphi_fixed = dphi_mid - (np.conj(V_mid) * u).real
+            speed2 = np.abs(u) ** 2
+            p = cfg.p_inf + cfg.rho * (0.5 * cfg.U_inf**2 - 0.5 * speed2 - dphi_fixed)
+        else:
+            # the gust's share: the fluid's normal velocity is still the wall's, so ∇φ·n is
+            # the wall's less the gust's; the fluid's velocity is ∇φ plus the gust (inertial)
+            w = self.gust.velocity(self._to_inertial(mid, kin).real, t, cfg.U_inf)
+            g_n = (np.conj(1j * w) * (n_out * rot)).real
+            grad = (u_t * e + (Vn - g_n) * n_out) * rot
+            u = grad + 1j * w
+            dphi_fixed = dphi_mid - (np.conj(V_mid) * grad).real
+            speed2 = np.abs(u) ** 2
+            p = cfg.p_inf + cfg.rho * (0.5 * (cfg.U_inf**2 + w * w) - 0.5 * speed2 - dphi_fixed)
         F_body = -np.sum(p * n_out * L)
         M = -float(np.sum((np.conj(mid - self.z_ref) * (-p * n_out * L)).imag))
         self._last_speed2 = speed2

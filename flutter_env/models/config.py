@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._checks import integer, real_number
+from ..aero.inflow import Gust
 from ..geometry import Airfoil
 from ..structure.section import SectionParameters
 
@@ -171,6 +172,11 @@ class FlutterConfig:
         :mod:`flutter_env.aero.far_wake` (``far_wake="exponential"``) or
         nothing (``"none"``: circulation to infinity).
     far_wake : {"exponential", "none"}
+    gust : Gust or None
+        Unsteady flow: a frozen vertical gust the airfoil flies through
+        (:class:`flutter_env.aero.inflow.Gust`: step, sine, 1-cos or a sampled record);
+        None (default): still air. The quasi-steady model has no wake and so no gust
+        response; a gust there is refused.
     max_displacement : float or None
         A run stops with an error when a point moves farther than this from
         ξ*. Default: the shorter rest length of its rods. Given, it must lie
@@ -208,6 +214,7 @@ class FlutterConfig:
     wake: str = "body"
     wake_slots: int = 40
     far_wake: str = "exponential"
+    gust: object | None = None
 
     def __post_init__(self):
         if self.aero not in AERO_MODELS:
@@ -276,11 +283,18 @@ class FlutterConfig:
 
     def _check_unsteady(self):
         if self.aero == "quasi_steady":
+            if self.gust is not None:
+                raise ConfigError(
+                    'gust needs aero="unsteady": the paper\'s quasi-steady model has no wake and no gust'
+                    " response (its flow is the steady one about the current shape)"
+                )
             if self.structure != "segment":
                 raise ConfigError(
                     f'structure="{self.structure}" needs aero="unsteady" (the quasi-steady flow has no wake)'
                 )
             return
+        if self.gust is not None and not isinstance(self.gust, Gust):
+            raise ConfigError(f"gust must be a flutter_env.aero.inflow.Gust or None, got {self.gust!r}")
         if self.wake not in WAKE_MODELS:
             raise ConfigError(f"wake must be one of {WAKE_MODELS}, got {self.wake!r}")
         if self.far_wake not in ("exponential", "none"):

@@ -41,15 +41,26 @@ measured against the exact ψ in their docstrings.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from scipy.integrate import quad
 from scipy.special import hankel2e, j0, j1
 
+from .._checks import real_number
+from .._repr import short_repr
+from ..structure.section import SectionParameters
 from .jones import _reduced_frequency
-from .theodorsen import theodorsen_function
+from .theodorsen import theodorsen_function, theodorsen_loads
 
-__all__ = ["kussner_function", "kussner_jones", "sears_function", "sears_sparks"]
+__all__ = [
+    "SectionGustResponse",
+    "kussner_function",
+    "kussner_jones",
+    "sears_function",
+    "sears_sparks",
+    "section_gust_response",
+]
 
 #: The points the phase of :func:`sears_function` may be referred to.
 REFERENCES = ("midchord", "leading_edge")
@@ -230,3 +241,60 @@ def sears_sparks(s) -> np.ndarray:
         Distance travelled in semichords, ≥ 0.
     """
     return _exponential_fit(s, SEARS_SPARKS)
+
+
+# ---------------------------------------------------------------------------
+# The typical section in a sinusoidal gust
+# ---------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+@short_repr
+class SectionGustResponse:
+    """The harmonic response of a typical section to a sinusoidal gust w₀ e^{iks} at the mid-chord.
+
+    Attributes
+    ----------
+    k : the gust's reduced frequency ω b/U∞.
+    U_star : the section's reduced speed U∞/(b ω_α).
+    plunge, pitch : complex, ĥ/b and α̂ (rad) per unit w₀/U∞, h = Re(ĥ e^{iks}) positive
+        down, α nose up.
+    """
+
+    k: float
+    U_star: float
+    plunge: complex
+    pitch: complex
+
+
+def section_gust_response(params: SectionParameters, U_star: float, k: float) -> SectionGustResponse:
+    """The linear Theodorsen-Sears model of a typical section in a sinusoidal gust.
+
+    With the gust w_g = w₀ e^{ik(s − x)} (x from the mid-chord) the loads are Theodorsen's
+    of the motion (:func:`~flutter_env.theory.theodorsen.theodorsen_loads`) plus the gust's
+    L_g = 2π ρ U∞ b w₀ S(k), acting at the quarter chord (M_ea,g = b(a + ½) L_g; the flat
+    plate's gust lift has no moment about its quarter chord); the section's equations
+    (:mod:`flutter_env.structure.section`, linear springs: β_α and the freeplay are left out)
+
+        (−ω² M + iω C + K) q̂ = [−L(q̂) − L_g, M_ea(q̂) + M_ea,g],   q = (h, α),
+
+    solved for q̂ at ω = k U∞/b. b = U∞ = ρ = 1 without loss: ĥ/b and α̂ per unit w₀/U∞
+    depend on μ, the section and U* = U∞/(b ω_α) only.
+    """
+    if not isinstance(params, SectionParameters):
+        raise ValueError(f"params must be a SectionParameters, got {params!r}")
+    U_star = real_number("U_star", U_star, low=1e-3, high=1e6, why="U/(b omega_alpha)")
+    k = real_number("k", k, positive=True, high=50.0, why="the reduced frequency omega b/U")
+    b = rho = U = 1.0
+    omega_alpha = U / (b * U_star)
+    M = params.mass_matrix(b, rho)
+    C = params.damping_matrix(b, rho, omega_alpha)
+    K = params.stiffness_matrix(b, rho, omega_alpha)
+    w = k * U / b
+    lift, moment = theodorsen_loads([1.0, 0.0], [0.0, 1.0], k, params.a, b=b, rho=rho, U=U)
+    # the motion's loads moved to the left: F = (−L, M_ea) = −[[L_h, L_α], [−M_h, −M_α]] q̂
+    A = -(w**2) * M + 1j * w * C + K + np.array([[lift[0], lift[1]], [-moment[0], -moment[1]]])
+    L_g = 2.0 * math.pi * rho * U * b * complex(sears_function(k))  # w₀ = 1: per unit w₀/U∞
+    rhs = np.array([-L_g, b * (params.a + 0.5) * L_g])
+    h_hat, a_hat = np.linalg.solve(A, rhs)
+    return SectionGustResponse(k=k, U_star=U_star, plunge=complex(h_hat / b), pitch=complex(a_hat))

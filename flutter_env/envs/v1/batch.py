@@ -84,6 +84,12 @@ class Batch:
     def snapshot(self, e: int) -> dict:
         return snapshot(self.run, e)
 
+    def set_gust(self, e: int, gust) -> None:
+        """Environment e's gust (a :class:`~flutter_env.aero.inflow.Gust` or None), for the
+        compiled run and the env's own dense model alike."""
+        self.run.set_gust(e, gust)
+        self.models[e].gust = gust
+
     def load_model(self, e: int, model) -> None:
         self.run.load(e, model)
 

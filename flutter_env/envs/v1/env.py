@@ -30,6 +30,7 @@ from ...models import FlutterModel
 from ...models.unsteady import fast as uf
 from ...structure.actuator import TrailingEdgeSegment
 from ..base import check_action, choice
+from ..gusts import EpisodeGust, check_gust
 from .batch import Batch, StepResult, restore, snapshot
 from .config import (
     CONTROL_MODES,
@@ -38,6 +39,7 @@ from .config import (
     DEFAULT_C_MAX,
     DEFAULT_DT,
     DEFAULT_F_MAX,
+    DEFAULT_MAX_EPISODE_STEPS,
     DEFAULT_N_PANELS,
     DEFAULT_PITCH_LIMIT,
     DEFAULT_POINT_MASS,
@@ -172,7 +174,11 @@ class SectionFlutterEnv(gym.Env):
     | `observation_noise` | 0 | [0, observation_limit] | Gaussian noise on the scaled observation |
     | `render_mode` | None | None, `"rgb_array"` | |
     | `model_options` | None | a dict | further FlutterConfig fields (e.g. `section`), not the env's own |
+    | `gust` | None | None, `"dryden"`, `"von_karman"`, `"one_minus_cosine"` | each episode's gust (Gusts) |
+    | `gust_options` | None | a dict | the gust's parameters (Gusts) |
 
+    `gust` and `gust_options` are checked with the rest (a negative or non-finite
+    intensity, L ≤ 0, H ≤ 0 or longer than the episode, an unknown option: ValueError).
     Every argument is checked before any work (type first: strings, booleans and None
     are not numbers; then the range): a bad one raises ValueError naming it
     (:data:`flutter_env.envs.v1.config.ARGUMENT_RANGES` has the ranges and reasons).
@@ -186,6 +192,25 @@ class SectionFlutterEnv(gym.Env):
     Note 2: a configuration whose uncontrolled start states lie beyond 0.9 of the box
     (e.g. F_max = 1e-4: the cycle's point motion over F_max/k_n reaches 121) is refused at
     make, naming the scaling.
+
+    ## Gusts
+
+    `gust=None` (default): still air, every number as before. Otherwise each episode flies
+    through a frozen vertical gust field convected at U∞ (:mod:`flutter_env.envs.gusts`),
+    drawn from the env's seeded generator at reset; its front reaches the leading edge at
+    the episode's start. `info["gust_velocity"]` is w_g/U∞ at the mid-chord at the step's
+    end. `gust_options` (defaults in :data:`flutter_env.envs.gusts.GUST_DEFAULTS`):
+
+    - `"dryden"`, `"von_karman"`: continuous turbulence for the whole episode (MIL-HDBK-1797
+      spectra; :mod:`flutter_env.aero.turbulence`), `intensity` σ_w/U∞ (0.01, in [0, 0.1]),
+      `scale_length` L/b (10, in [1, 1e4]: the v1 flutter frequency sits at Lω_F/U∞ = 0.84).
+    - `"one_minus_cosine"`: one discrete gust w0(1 - cos(πd/H))/2 of `amplitude` w0/U∞
+      (0.02, |·| ≤ 0.2), H drawn from `H_range` (5, 30) semichords and its arrival from
+      `start_range` (50, 400) time units after the start (2H and the start within the
+      registered 800-unit episode).
+    - `preview` (all): None, or a distance (semichords, ≤ 100) upstream of the leading edge
+      where a sensor reads the gust; the observation then gains a last entry, its reading
+      over `intensity` (or `amplitude`).
 
     ## Version History
 
@@ -225,6 +250,8 @@ class SectionFlutterEnv(gym.Env):
         observation_noise: float = 0.0,
         render_mode: str | None = None,
         model_options: dict | None = None,
+        gust: str | None = None,
+        gust_options: dict | None = None,
         _batch: bool = True,
     ):
         # every argument, before any work (config.check_arguments: type first, then range)
@@ -255,6 +282,9 @@ class SectionFlutterEnv(gym.Env):
             observation_limit=observation_limit,
             model_options=model_options,
         )
+        # the gust's parameters; "longer than the episode" against the registered episode
+        self.gust_parameters = check_gust(gust, gust_options, DEFAULT_MAX_EPISODE_STEPS * a["substeps"] * a["dt"])
+        self.gust = gust
         self.control = control
         self.substeps = a["substeps"]
         self.segment_damping = a["segment_damping"]
@@ -325,7 +355,14 @@ class SectionFlutterEnv(gym.Env):
         self.k = k = len(self.config.moving_nodes)
         self.n_points = k
         self.action_space = spaces.Box(-1.0, 1.0, (1,), dtype=np.float32)
-        n_obs = 6 * k + 4
+        x = self.config.airfoil.nodes.real
+        self.episode_gust = (
+            EpisodeGust(gust, self.gust_parameters, U=self.config.U_inf, dt=self.config.dt, x_le=x.min(), x_te=x.max())
+            if gust is not None
+            else None
+        )
+        self.preview = self.episode_gust is not None and self.episode_gust.preview is not None
+        n_obs = 6 * k + 4 + (1 if self.preview else 0)
         L = self.observation_limit
         self.observation_space = spaces.Box(-L, L, (n_obs,), dtype=np.float32)
         ref = self.ref
@@ -453,7 +490,28 @@ class SectionFlutterEnv(gym.Env):
             qd[0] / s["plunge_rate"],
             qd[1] / s["pitch_rate"],
         ]
+        if self.preview:
+            parts.append(self.episode_gust.preview_reading(run.nstep[e] * self.config.dt))
         return np.array(parts, dtype=float)
+
+    def begin_gust(self, batch, e: int) -> None:
+        """Draw the episode's gust (its clock: the model's t = nΔt at the start) into env e."""
+        if self.episode_gust is not None:
+            batch.set_gust(e, self.episode_gust.reset(self.np_random, batch.run.nstep[e] * self.config.dt))
+
+    def gust_ahead(self, batch, e: int) -> None:
+        """Before a step: the turbulence record reaches past the step's end."""
+        g = self.episode_gust
+        if g is not None:
+            t = batch.run.nstep[e] * self.config.dt
+            if g.ahead(t, t + self.substeps * self.config.dt):
+                batch.set_gust(e, g.gust)
+
+    def gust_info(self, run, e: int, info: dict) -> dict:
+        if self.episode_gust is not None:
+            t = run.nstep[e] * self.config.dt
+            info["gust_velocity"] = self.episode_gust.at_midchord(t) / self.config.U_inf
+        return info
 
     def _divergence(self, force) -> str | None:
         """Why there is no static equilibrium under the commanded ``force`` held, or None."""
@@ -517,6 +575,7 @@ class SectionFlutterEnv(gym.Env):
             if self._lift_count
             else gain,
         }
+        self.gust_info(run, e, info)
         if terminated:
             info["termination_reason"] = reason
             info["termination_message"] = message
@@ -532,7 +591,7 @@ class SectionFlutterEnv(gym.Env):
         self._hist["t"].append(0.0)
         self._hist["alpha"].append(float(q[1]))
         self._hist["lift"].append(float(run.lift[e]))
-        return {
+        info = {
             "lift": float(run.lift[e]),
             "lift_gain": (float(run.lift[e]) - ref.lift_eq) / qc,
             "steady_lift": ref.lift_eq,
@@ -543,6 +602,7 @@ class SectionFlutterEnv(gym.Env):
             "U_ratio": self.U_ratio,
             "episode_mean_lift_gain": 0.0,
         }
+        return self.gust_info(run, e, info)
 
     def noisy(self, obs):
         if self.observation_noise > 0:
@@ -556,6 +616,7 @@ class SectionFlutterEnv(gym.Env):
         super().reset(seed=seed)
         snap = self._start_snapshot(options)
         self._batch.restore(0, snap)
+        self.begin_gust(self._batch, 0)
         self.begin_episode()
         self._needs_reset = False
         run = self._batch.run
@@ -567,6 +628,7 @@ class SectionFlutterEnv(gym.Env):
         a = float(check_action(action, self.action_space.shape)[0])
         applied = self.apply_action(a)
         c_tot, c_ctrl, force = self.controls(applied)
+        self.gust_ahead(self._batch, 0)
         res = self._batch.step(
             np.ones(1, dtype=bool),
             c_tot[None],

@@ -53,6 +53,7 @@ class SectionFlutterVectorEnv(VectorEnv):
             gym.Env.reset(env, seed=None if seeds is None else seeds[j])
             snap = env._start_snapshot(options)
             self.batch.restore(j, snap)
+            env.begin_gust(self.batch, j)
             env.begin_episode()
             self._obs[j] = env.noisy(env.observation_of(self.batch.run, j))
             infos[j] = env.reset_info(self.batch.run, j)
@@ -99,6 +100,7 @@ class SectionFlutterVectorEnv(VectorEnv):
             env = self.envs[j]
             applied[j] = env.apply_action(float(acts[j, 0]))
             c_tot[j], c_ctrl[j], force[j] = env.controls(applied[j])
+            env.gust_ahead(self.batch, j)
         e0 = self.envs[0]
         res = self.batch.step(
             active, c_tot, c_ctrl, force, e0.substeps, e0.own.q_eq[1], e0.ref.pitch_amplitude, e0.F_max

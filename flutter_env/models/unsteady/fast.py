@@ -291,11 +291,32 @@ class UnsteadyRun:
         self.dphi_pts = np.zeros((N, k))
         self.damping = np.zeros((N, k))
         self.force = np.zeros((N, k), dtype=complex)
+        # the gust per environment (none: code 0; set_gust)
+        self.gust_code = np.zeros(N, dtype=np.int64)
+        self.gust_par = np.zeros((N, 7))
+        self.gust_samples = np.zeros((N, 2))
         self.status = np.zeros(N, dtype=np.int64)
         self.n_done = np.zeros(N, dtype=np.int64)
         self.fail = np.zeros((N, 4))
         self.stats = np.zeros((N, 3))
         self._rec = 0
+
+    def set_gust(self, e: int, gust) -> None:
+        """Environment e's gust: a :class:`~flutter_env.aero.inflow.Gust` or None. A sampled
+        gust's record longer than the others' widens every environment's buffer."""
+        if gust is None:
+            self.gust_code[e] = 0
+            self.gust_par[e] = 0.0
+            return
+        self.gust_code[e] = gust.code
+        self.gust_par[e] = (*gust.kernel_parameters, gust.samples.size)
+        samples = gust.samples
+        if samples.size > self.gust_samples.shape[1]:
+            wider = np.zeros((self.N, samples.size))
+            wider[:, : self.gust_samples.shape[1]] = self.gust_samples
+            self.gust_samples = wider
+        self.gust_samples[e] = 0.0
+        self.gust_samples[e, : samples.size] = samples
 
     def load(self, e: int, model) -> None:
         """Copy a dense model's state (its flow included) into environment e."""
@@ -388,6 +409,9 @@ class UnsteadyRun:
             self.dphi_pts,
             self.damping,
             self.force,
+            self.gust_code,
+            self.gust_par,
+            self.gust_samples,
             self.rec_lift,
             self.rec_v,
             self.rec_xi,

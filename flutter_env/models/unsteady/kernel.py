@@ -17,7 +17,7 @@ from ..._status import (
     STATUS_OK,
     STATUS_PITCH,
 )
-from ...aero.inflow import onset_at, translation_velocity
+from ...aero.inflow import gust_at, gust_mean, onset_at, translation_velocity
 from ...aero.kernels import TWO_PI
 from ...aero.lowrank_potential import paper_constant_real, potential_pair_change, scatter_potential_change
 from ...aero.lowrank_update import (
@@ -181,6 +181,9 @@ def advance_unsteady(
     dphi_pts,
     damping,
     force,
+    gust_code,
+    gust_par,
+    gust_samples,
     rec_lift,
     rec_v,
     rec_xi,
@@ -197,9 +200,12 @@ def advance_unsteady(
     (the step of UnsteadyFlutterModel.step, module docstring). Per environment:
     the points ξ, v_{n-1/2}; the section q, q̇, q̈; γ, Γ_b; the explicit slots'
     circulations G and the far wake's moments; φ at the nodes at t_n and
-    t_{n-1} (BDF2); the step index; the loads of the last solve. Records per
-    substep: lift, v, ξ, q. ``fail`` (N, 4): the failing state's t, point,
-    value, pitch; ``stats`` (N, 3): largest η, cond₁ K, refinements."""
+    t_{n-1} (BDF2); the step index; the loads of the last solve; the gust
+    (``gust_code`` (N,): 0 none, else :data:`~flutter_env.aero.inflow.GUST_KINDS`;
+    ``gust_par`` (N, 7): w0, x_ref, t0, parameter, origin, spacing, the record's
+    length; ``gust_samples`` (N, M), read at t_{n+1} = (step + 1)Δt). Records per
+    substep: lift, v, ξ, q. ``fail`` (N, 4): the failing state's t, point, value, pitch;
+    ``stats`` (N, 3): largest η, cond₁ K, refinements."""
     N = xi.shape[0]
     n1 = g.base.size
     n = n1 - 1
@@ -382,6 +388,10 @@ def advance_unsteady(
                 a_new = q_new[b, 1]
                 rot = np.exp(1j * a_new)
                 onset0 = translation_velocity(g.U, rot, qd_pred[b, 0])
+                gc = gust_code[e]
+                gp = gust_par[e]
+                t_new = (nstep[e] + 1) * dt
+                rot_in = np.exp(-1j * a_new)
                 slot = 0
                 for l in range(n):
                     moved = slot < rp and st.R[slot] == l
@@ -394,6 +404,12 @@ def advance_unsteady(
                         ee = g.e0[l]
                         vm = 0.0j
                     W = onset_at(onset0, qd_pred[b, 1], zc, g.z_ref) - vm
+                    if gc != 0:  # the gust's mean over the panel (inflow.py), in body components
+                        Xa = (g.z_ref - 1j * q_new[b, 0] + (nd[l] - g.z_ref) * rot_in).real
+                        Xb = (g.z_ref - 1j * q_new[b, 0] + (nd[l + 1] - g.z_ref) * rot_in).real
+                        rec = gust_samples[e, : int(gp[6])]
+                        wg = gust_mean(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], rec, Xa, Xb, t_new, g.U)
+                        W = W + 1j * wg * rot
                     if Qs != 0.0:
                         W = W + (Qs / TWO_PI) / np.conj(zc - g.z_src)
                     val = -(ee * np.conj(W)).imag
@@ -527,6 +543,9 @@ def advance_unsteady(
                 Mom = 0.0
                 adot = qd_pred[b, 1]
                 hdot = qd_pred[b, 0]
+                gc = gust_code[e]
+                gp = gust_par[e]
+                t_new = (nstep[e] + 1) * dt
                 for kk in range(n):
                     dvec = nd[kk + 1] - nd[kk]
                     Lk = abs(dvec)
@@ -536,10 +555,22 @@ def advance_unsteady(
                     Vm = (-1j * hdot - 1j * adot * (mid - g.z_ref) * rot) + 0.5 * (vz[b, kk] + vz[b, kk + 1]) * rot
                     ut = (phi[kk + 1] - phi[kk]) / Lk
                     Vn = (np.conj(Vm) * (no * rot)).real
-                    u = (ut * ek + Vn * no) * rot
-                    u2 = u.real * u.real + u.imag * u.imag
-                    dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * u).real
-                    pk = g.p_inf + g.rho * (0.5 * g.U * g.U - 0.5 * u2 - dfix)
+                    if gc == 0:
+                        u = (ut * ek + Vn * no) * rot
+                        u2 = u.real * u.real + u.imag * u.imag
+                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * u).real
+                        pk = g.p_inf + g.rho * (0.5 * g.U * g.U - 0.5 * u2 - dfix)
+                    else:  # UnsteadyFlow._loads: ∇φ·n is the wall's less the gust's, u = ∇φ + i w_g
+                        Xm = (g.z_ref - 1j * h_new + (mid - g.z_ref) * rot).real
+                        wg = gust_at(
+                            gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], gust_samples[e, : int(gp[6])], Xm, t_new, g.U
+                        )
+                        gn = (np.conj(1j * wg) * (no * rot)).real
+                        grad = (ut * ek + (Vn - gn) * no) * rot
+                        u = grad + 1j * wg
+                        u2 = u.real * u.real + u.imag * u.imag
+                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * grad).real
+                        pk = g.p_inf + g.rho * (0.5 * (g.U * g.U + wg * wg) - 0.5 * u2 - dfix)
                     pan_p[kk] = pk
                     pan_u2[kk] = u2
                     fk = -pk * no * Lk

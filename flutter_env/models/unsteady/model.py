@@ -42,11 +42,12 @@ import numpy as np
 
 from ..._checks import MAX_STEPS_PER_CALL
 from ..._repr import short_repr
+from ...aero.inflow import Gust
 from ...aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow, steady_loads
 from ...errors import SimulationError
 from ...structure.section import FixedBody, SectionBody
 from ..base import FlutterModel, StepRecords, failure_reason, resolve_config
-from ..config import FlutterConfig
+from ..config import ConfigError, FlutterConfig
 from . import fast as uf
 from .map import OneStepMap, static_equilibrium
 
@@ -110,6 +111,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
             wake_slots=cfg.wake_slots,
             far_wake=cfg.far_wake,
         )
+        self._gust = cfg.gust
         self.state: UnsteadyState | None = None
         self._steady = None
         self._run = None  # the compiled path's arrays (N = 1), built on first use
@@ -209,11 +211,11 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         else:  # at rest (the section with its spring unloaded; the rigid airfoil at its angle)
             q, qd = self.body.rest_state()
         kin = Kinematics(alpha=q[1], h=q[0], alpha_dot=qd[1], h_dot=qd[0])
-        flow = UnsteadyFlow(self.base_nodes, self.flow_config, kin, start="steady")
+        flow = UnsteadyFlow(self.base_nodes, self.flow_config, kin, start="steady", gust=self._gust)
         if np.any(xh != 0):
             # the steady flow about the perturbed shape: one step with the shape changed, then
             # forget the shed vorticity (a start from a steady state of that shape)
-            flow = UnsteadyFlow(self.base_nodes, self.flow_config, kin, start="steady")
+            flow = UnsteadyFlow(self.base_nodes, self.flow_config, kin, start="steady", gust=self._gust)
         probe = flow.copy()
         step = probe.step(kin, nodes=self.nodes_for(xi), node_velocity=np.zeros(self.base_nodes.size))
         self.flow = flow
@@ -223,6 +225,20 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
             st.qdd = self._section_accel(q, qd, st.section_force)
         self.state = st
         return st
+
+    @property
+    def gust(self):
+        """The vertical gust the model flies through (:class:`~flutter_env.aero.inflow.Gust`, or
+        None); ``config.gust`` at first. Assigning one takes effect from the next step, the state
+        unchanged (the gust's clock is the step count: t = n Δt), and lasts through :meth:`reset`."""
+        return self._gust
+
+    @gust.setter
+    def gust(self, gust) -> None:
+        if gust is not None and not isinstance(gust, Gust):
+            raise ConfigError(f"gust must be a flutter_env.aero.inflow.Gust or None, got {gust!r}")
+        self._gust = gust
+        self.flow.gust = gust
 
     def get_state(self) -> UnsteadyState:
         st = self.state.copy()
@@ -337,6 +353,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         if run is None:
             return self._advance_dense(n_steps, c, f, rec)
         run.load(0, self)
+        run.set_gust(0, self._gust)
         run.damping[0] = c
         run.force[0] = f
         active = np.ones(1, dtype=bool)

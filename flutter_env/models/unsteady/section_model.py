@@ -27,6 +27,7 @@ import numpy as np
 
 from ..._checks import real_number
 from ..._repr import short_repr
+from ...aero.inflow import Gust
 from ...aero.unsteady import Kinematics, UnsteadyConfig, UnsteadyFlow
 from ...geometry import Airfoil
 from ...structure.section import SectionBody, SectionParameters
@@ -60,6 +61,8 @@ class SectionModel:
     U_inf, rho : float
     dt : float — default 0.05 b/U∞ (the flow's bound is 0.1 b).
     flow_options : dict — further UnsteadyConfig fields (wake, slots, ...).
+    gust : :class:`~flutter_env.aero.inflow.Gust` or None — the vertical gust the section
+        flies through (its clock: the flow's t = nΔt from :meth:`reset`).
     """
 
     def __init__(
@@ -72,7 +75,11 @@ class SectionModel:
         rho: float = 1.0,
         dt: float | None = None,
         flow_options: dict | None = None,
+        gust: Gust | None = None,
     ):
+        if gust is not None and not isinstance(gust, Gust):
+            raise TypeError(f"gust must be a flutter_env.aero.inflow.Gust or None, got {gust!r}")
+        self.gust = gust
         if not isinstance(params, SectionParameters):
             raise TypeError(f"params must be a SectionParameters, got {type(params).__name__}")
         self.params = params
@@ -105,7 +112,7 @@ class SectionModel:
         q = np.array([h, alpha], dtype=float)
         qd = np.array([h_dot, alpha_dot], dtype=float)
         kin = Kinematics(alpha=q[1], h=q[0], alpha_dot=qd[1], h_dot=qd[0])
-        self.flow = UnsteadyFlow(self.airfoil, self.flow_config, kin, start=start)
+        self.flow = UnsteadyFlow(self.airfoil, self.flow_config, kin, start=start, gust=self.gust)
         # the loads at t = 0: those of the steady flow (no derivative history yet)
         probe = self.flow.copy()
         step0 = probe.step(kin)
