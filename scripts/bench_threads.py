@@ -7,8 +7,9 @@ by side (as the control study runs its trainings, and as any user with a second 
     python scripts/bench_threads.py [--only sac,ppo,sweep,make] [--json FILE]
 
 Rows (each a fresh process; no thread variable is set unless the row says so):
-  sac:   rl-zoo3's SAC on AirfoilFlutterForcing-v1 (agents/hyperparams/sac.yml), 1,500 steps
-         (500 of them with a gradient step), two runs side by side: env steps/s per run;
+  sac:   rl-zoo3's SAC on AirfoilFlutterForcing-v1 (agents/hyperparams/sac.yml), ``--sac-steps``
+         steps (default 4,096: 3,096 of them with a gradient step, the sac.yml learning_starts
+         being 1,000), two runs side by side: env steps/s per run, start-up included;
   ppo:   agents.train (PPO, batched vector env) on AirfoilFlutterForcing-v1, 4,096 steps,
          alone and two side by side: env steps/s per run;
   sweep: a bifurcation sweep of the paper's model (4 runs, executor=None), wall time;
@@ -65,7 +66,7 @@ def _run_side_by_side(cmds: list[list[str]], extra: dict, cwd) -> list[float]:
     return out
 
 
-def sac(extra: dict, steps: int = 1500) -> list[float]:
+def sac(extra: dict, steps: int = 4096) -> list[float]:
     with tempfile.TemporaryDirectory() as logs:
         cmd = [
             sys.executable, "-m", "rl_zoo3.train", "--algo", "sac", "--env", "AirfoilFlutterForcing-v1",
@@ -123,6 +124,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--only", default="sac,ppo,sweep,make", help="rows to run (default: %(default)s)")
     ap.add_argument("--repeats", type=int, default=2, help="alternating pairs per row (default: %(default)s)")
+    ap.add_argument("--sac-steps", type=int, default=4096, help="SAC steps per run (default: %(default)s)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     rows = {}
@@ -147,7 +149,7 @@ def main(argv=None) -> int:
                 add(f"ppo fps alone, {label}", ppo(extra, False))
                 add(f"ppo fps side by side, {label}", ppo(extra, True))
             if "sac" in only:
-                add(f"sac fps side by side, {label}", sac(extra))
+                add(f"sac fps side by side, {label}", sac(extra, args.sac_steps))
     for name, values in cells.items():
         rows[name] = summary(values)
     print("\n| measurement | median | range | runs |\n|---|---|---|---|")
