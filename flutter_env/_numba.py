@@ -248,9 +248,10 @@ def compiled_signatures(dispatcher) -> list:
 
 
 #: Seconds a family's first compiled call may take before it says what it is doing.
-NOTICE_AFTER = 3.0
+NOTICE_AFTER = 2.0
 #: Rough cold compile times on 2 cores (docs/benchmarks.md), for the message.
-COMPILE_ESTIMATES = {"quasi-steady model": "60 s", "unsteady model": "40 s", "panel update": "20 s"}
+#: measured cold on a fresh clone, 2 cores (the README's table)
+COMPILE_ESTIMATES = {"quasi-steady model": "20 s", "unsteady model": "40 s", "panel update": "5 s"}
 _noticed: set = set()
 
 

@@ -468,6 +468,8 @@ def main(argv=None):
     results = {}
     # the kernels first, here: on a fresh install they compile once (a message says so) and
     # the workers then load them from numba's cache instead of each compiling its own
+    print(f"reproduce_paper: {len(jobs)} jobs into {out}; first the compiled kernels (loaded from numba's cache,"
+          " or compiled once on a fresh install)", flush=True)  # fmt: skip
     t0 = time.time()
     FlutterModel(base).simulate(10 * base.dt)
     if time.time() - t0 > 3.0:
