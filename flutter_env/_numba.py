@@ -251,12 +251,19 @@ def compiled_signatures(dispatcher) -> list:
 NOTICE_AFTER = 2.0
 #: Rough cold compile times on 2 cores (docs/benchmarks.md), for the message.
 #: measured cold on a fresh clone, 2 cores (the README's table)
-COMPILE_ESTIMATES = {"quasi-steady model": "20 s", "unsteady model": "40 s", "panel update": "5 s"}
+COMPILE_ESTIMATES = {
+    "quasi-steady model": "20 s",
+    "unsteady model": "40 s",
+    "panel update": "5 s",
+    "panel potentials": "5 s",
+}
 _noticed: set = set()
 
 
 def first_call(family: str):
-    """``compile_notice(family)`` for the family's first call in this process, else nothing."""
+    """``compile_notice(family)`` for the family's first call in this process, else nothing.
+    Wrap the call of the family's compiled kernel itself (not a caller that may return
+    before it: the first call spends the notice)."""
     return contextlib.nullcontext() if family in _noticed else compile_notice(family)
 
 

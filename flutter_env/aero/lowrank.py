@@ -62,7 +62,6 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.linalg
 
-from .._numba import first_call
 from .engines import FlowSample, node_potentials
 from .kernels import TWO_PI, nodal_from_panel, potential_coefficients
 from .lowrank_potential import potential_change
@@ -333,11 +332,6 @@ class FastEngine:
     # -- public -----------------------------------------------------------------
 
     def evaluate(self, nodes: np.ndarray, need_nodes: bool = True) -> FlowSample:
-        # (the first call compiles the update's kernels and their helpers: one message for all)
-        with first_call("panel update"):
-            return self._evaluate(nodes, need_nodes)
-
-    def _evaluate(self, nodes: np.ndarray, need_nodes: bool) -> FlowSample:
         nodes = np.asarray(nodes, dtype=complex)
         if nodes.shape != (self.n + 1,):
             raise ValueError(f"nodes must have shape ({self.n + 1},), got {nodes.shape}")
