@@ -252,10 +252,10 @@ NOTICE_AFTER = 2.0
 #: Rough cold compile times on 2 cores (docs/benchmarks.md), for the message.
 #: measured cold on a fresh clone, 2 cores (the README's table)
 COMPILE_ESTIMATES = {
-    "quasi-steady model": "20 s",
-    "unsteady model": "40 s",
-    "panel update": "5 s",
-    "panel potentials": "5 s",
+    "quasi-steady model": "15 s",
+    "unsteady model": "30 s",
+    "panel update": "10 s",
+    "potential update": "5 s",
 }
 _noticed: set = set()
 

@@ -228,7 +228,7 @@ def potential_change(nodes, gamma, st: Structure, engine, fs, dphi, work=None) -
         work = potential_workspace(st, engine.n)
     fs = complex(fs)
     phi_fs = np.ascontiguousarray(engine.phi_fs if fs == engine.fs else (fs * engine.nodes).real)
-    with first_call("panel potentials"):
+    with first_call("potential update"):
         ok = _potential_change_kernel(nodes, gamma, st, engine.panel_base, fs, phi_fs, dphi, work)
     if not ok:
         raise FloatingPointError("a cusp at a node whose normal the update needs (the contour folds back)")
