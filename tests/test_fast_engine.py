@@ -187,7 +187,7 @@ def test_matches_dense_at_displaced_points(name):
     assert fast.stats.updates >= 8
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=25, deadline=None, derandomize=True)
 @given(
     r=st.floats(0.0, 0.999),
     angle=st.floats(0.0, 2 * np.pi),

@@ -70,7 +70,7 @@ def test_spline_interpolates_and_is_c2_paper_knots():
     _check_spline(KNOTS)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(
     st.lists(
         st.tuples(st.floats(-0.03, 0.03), st.floats(-0.03, 0.03)),

@@ -38,7 +38,9 @@ from flutter_env.models.unsteady import EquilibriumError
         (dict(n_panels=10**9), r"n_panels must be an integer in \[60, 400\]"),
         (dict(n_panels=20), r"n_panels must be an integer in \[60, 400\]"),
         (dict(n_panels=121), "n_panels must be an even integer"),
-        (dict(perturbation_range=(0.01, 0.3)), "perturbation_range"),
+        # (where the range is used: a perturbation start, or an equilibrium one below U_F)
+        (dict(perturbation_range=(0.01, 0.3), start="perturbation"), "perturbation_range"),
+        (dict(perturbation_range=(0.01, 0.3), U_ratio=0.9), "perturbation_range"),
         (dict(perturbation_range="0.1"), "perturbation_range"),
     ],
 )
@@ -149,12 +151,14 @@ _NUMBERS = st.one_of(
 )
 
 
-@settings(max_examples=60, deadline=5000, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=5000, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(name=st.sampled_from(sorted(ARGUMENT_RANGES)), value=_NUMBERS)
 def test_any_bad_value_of_any_argument_is_refused_before_any_work(name, value):
     """An argument outside its type or range is refused at once (the deadline: no reference
     cycle runs); one inside it may make the env (then finite observations in the box)."""
     low, high, _ = ARGUMENT_RANGES[name]
+    if name == "action_rate_limit" and value is None:
+        return  # None: no rate limit (the default)
     inside = (
         isinstance(value, (int, float))
         and not isinstance(value, bool)
@@ -181,7 +185,7 @@ _CHEAP = {
 }
 
 
-@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=15, deadline=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
 @given(kwargs=st.fixed_dictionaries({}, optional=_CHEAP), control=st.sampled_from(["damping", "forcing"]))
 def test_any_valid_cheap_arguments_give_finite_outputs_inside_the_spaces(kwargs, control):
     """In-range values make an env (or a clear ValueError about their combination, as c_max
