@@ -88,6 +88,7 @@ KERNEL_MODULES = (
     "structure/kernels.py",
     "models/quasi_steady/stepper.py",
     "models/unsteady/kernel.py",
+    "models/unsteady/kernel_transpiration.py",
 )
 
 #: Modules without kernels whose module-level constants kernels read (compiled in as

@@ -19,3 +19,6 @@ STATUS_COLLAPSE = 4
 STATUS_ADMISSIBLE = 5
 #: the section's pitch beyond its range (unsteady model)
 STATUS_PITCH = 6
+#: a moved panel turned beyond the transpiration engine's first-order range (its
+#: ``MAX_ROTATION``): the caller stops the run and points at the exact engine
+STATUS_TRANSPIRATION = 7

@@ -57,6 +57,13 @@ Sections (``--sections``, default all):
     gust, with von Kármán turbulence (``gust="von_karman"``) and with a 1 - cos gust,
     blocks alternating, the ratio taken block by block; and the compiled kernel alone
     (``UnsteadyRun.run``, N = 16, 20 substeps) with and without a sampled gust.
+(i) the transpiration engine against the exact one (``fidelity="transpiration"`` vs
+    ``"exact"`` on AirfoilFlutterForcing-v1 with von Kármán turbulence, blocks alternating,
+    ratios block by block): one ``gym.make`` env's step; the batched vector env at N = 256
+    (2 kernel threads) and its compiled kernel alone; and the cold start (a subprocess with a
+    fresh ``NUMBA_CACHE_DIR`` and ``FLUTTER_ENV_CACHE_DIR``: import, ``gym.make`` + ``reset`` +
+    one ``step``, then the same in a second process on the warm caches) for the
+    transpiration env, the exact one and AirfoilFlutter-v0, each in its own fresh cache.
 
 Timings on a shared machine are noisy: every figure is a median over
 repeated blocks, compared things alternate block by block, ratios are taken
@@ -98,7 +105,7 @@ def _parse(argv=None):
     p.add_argument("--kernel-threads", default="1,2", help="numba kernel thread counts for (b) (default 1,2)")
     p.add_argument("--profile", action="store_true", help="also profile a v1 vector-env step and a v1 substep")
     p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (a) (n = 8 P)")
-    p.add_argument("--sections", default="abcdefgh", help="which sections to run, e.g. 'be' (default: abcdefgh)")
+    p.add_argument("--sections", default="abcdefghi", help="which sections to run, e.g. 'be' (default: abcdefghi)")
     return p.parse_args(argv)
 
 
@@ -1039,6 +1046,157 @@ def _machine() -> dict:
     return m
 
 
+# -- (i) the transpiration engine ------------------------------------------------------
+
+_START_CHILD = r"""
+import json, sys, time, warnings
+warnings.filterwarnings("ignore")
+t0 = time.perf_counter()
+import numpy as np, gymnasium as gym
+import flutter_env
+t1 = time.perf_counter()
+env = gym.make(sys.argv[1], **json.loads(sys.argv[2]))
+env.reset(seed=0)
+env.step(env.action_space.sample())
+t2 = time.perf_counter()
+print(json.dumps({"import_s": t1 - t0, "make_reset_step_s": t2 - t1, "total_s": t2 - t0}))
+"""
+
+START_CASES = (
+    ("v1 forcing, transpiration", "AirfoilFlutterForcing-v1", {"fidelity": "transpiration"}),
+    ("v1 forcing, exact", "AirfoilFlutterForcing-v1", {}),
+    ("v0", "AirfoilFlutter-v0", {}),
+)
+
+
+def bench_start() -> dict:
+    """Cold (fresh caches) and warm start of one env per case, each case in its own caches."""
+    out = {}
+    for name, env_id, kw in START_CASES:
+        with tempfile.TemporaryDirectory(prefix="flutter-start-") as cache:
+            env = dict(
+                os.environ,
+                NUMBA_CACHE_DIR=os.path.join(cache, "numba"),
+                FLUTTER_ENV_CACHE_DIR=os.path.join(cache, "ref"),
+                PYTHONWARNINGS="ignore",
+            )
+            row = {}
+            for label in ("cold", "warm"):
+                t = time.perf_counter()
+                p = subprocess.run(
+                    [sys.executable, "-c", _START_CHILD, env_id, json.dumps(kw)],
+                    env=env,
+                    capture_output=True,
+                    text=True,
+                    timeout=1800,
+                )
+                if p.returncode != 0:
+                    row[label] = {"error": p.stderr[-2000:]}
+                    continue
+                row[label] = json.loads(p.stdout.strip().splitlines()[-1])
+                row[label]["process_s"] = time.perf_counter() - t
+            out[name] = row
+            c, w = row.get("cold", {}), row.get("warm", {})
+            print(
+                f"  {name}: cold {c.get('total_s', float('nan')):.1f} s (make+reset+step"
+                f" {c.get('make_reset_step_s', float('nan')):.1f} s), warm {w.get('total_s', float('nan')):.2f} s",
+                flush=True,
+            )
+    return out
+
+
+def bench_transpiration(quick: bool) -> dict:
+    """(i) the transpiration engine's speed against the exact engine's, in the same run."""
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401
+    from flutter_env import _numba
+
+    repeats = 2 if quick else 4
+    block = 1.0 if quick else 2.5
+    kw = {"gust": "von_karman"}
+    out = {"kwargs": kw, "repeats": repeats}
+    # one env
+    envs = {f: gym.make("AirfoilFlutterForcing-v1", fidelity=f, **kw) for f in ("exact", "transpiration")}
+    rng = np.random.default_rng(0)
+    for e in envs.values():
+        e.reset(seed=0)
+        e.step(np.array([0.3], dtype=np.float32))
+    ms = {f: [] for f in envs}
+    for _ in range(repeats):
+        for f, e in envs.items():
+            steps, t = 0, time.perf_counter()
+            while time.perf_counter() - t < 0.5 * block:
+                _, _, term, trunc, _ = e.step(np.array([0.5 * rng.uniform(-1, 1)], dtype=np.float32))
+                steps += 1
+                if term or trunc:
+                    e.reset(seed=steps)
+            ms[f].append(1e3 * (time.perf_counter() - t) / steps)
+    ratios = [a / b for a, b in zip(ms["exact"], ms["transpiration"], strict=True)]
+    out["single"] = {
+        "exact_ms": _median(ms["exact"]),
+        "transpiration_ms": _median(ms["transpiration"]),
+        "ratio": _median(ratios),
+    }
+    print(
+        f"  one env: exact {out['single']['exact_ms']:.2f} ms, transpiration {out['single']['transpiration_ms']:.2f}"
+        f" ms per env step (20 substeps): x{out['single']['ratio']:.1f}",
+        flush=True,
+    )
+    # N = 256, 2 kernel threads (actions within half the range: the transpiration engine's validity)
+    N = 256
+    threads = min(2, _numba._available_cpus())
+    default_threads = _numba.get_threads()
+    _numba.set_threads(threads)
+    venvs = {}
+    for f in ("exact", "transpiration"):
+        v = gym.make_vec(
+            "AirfoilFlutterForcing-v1",
+            num_envs=N,
+            vectorization_mode="vector_entry_point",
+            max_episode_steps=None,
+            fidelity=f,
+            **kw,
+        )
+        v.reset(seed=0)
+        for _ in range(2):
+            v.step((0.5 * rng.uniform(-1, 1, (N, 1))).astype(np.float32))
+        venvs[f] = v
+    env_rate = {f: [] for f in venvs}
+    kern_rate = {f: [] for f in venvs}
+    for _ in range(repeats):
+        for f, v in venvs.items():
+            steps, t = 0, time.perf_counter()
+            while steps < 2 or time.perf_counter() - t < block:
+                v.step((0.5 * rng.uniform(-1, 1, (N, 1))).astype(np.float32))
+                steps += 1
+            env_rate[f].append(20 * N * steps / (time.perf_counter() - t))
+        for f, v in venvs.items():
+            kern_rate[f].append(_kernel_block(_kernel_run(v), N, 20, 0.5 * block))
+    for v in venvs.values():
+        v.close()
+    _numba.set_threads(default_threads)
+    out["batched"] = {
+        "num_envs": N,
+        "threads": threads,
+        "env_substeps_per_s": {f: _median(r) for f, r in env_rate.items()},
+        "kernel_substeps_per_s": {f: _median(r) for f, r in kern_rate.items()},
+        "env_ratio": _median([a / b for a, b in zip(env_rate["transpiration"], env_rate["exact"], strict=True)]),
+        "kernel_ratio": _median([a / b for a, b in zip(kern_rate["transpiration"], kern_rate["exact"], strict=True)]),
+        "env_range": {f: [min(r), max(r)] for f, r in env_rate.items()},
+    }
+    b = out["batched"]
+    print(
+        f"  N = {N} ({threads} threads): env exact {b['env_substeps_per_s']['exact']:.0f}, transpiration"
+        f" {b['env_substeps_per_s']['transpiration']:.0f} substeps/s (x{b['env_ratio']:.2f}); kernel alone"
+        f" exact {b['kernel_substeps_per_s']['exact']:.0f}, transpiration"
+        f" {b['kernel_substeps_per_s']['transpiration']:.0f} (x{b['kernel_ratio']:.2f})",
+        flush=True,
+    )
+    out["start"] = bench_start()
+    return out
+
+
 def _target(ok: bool) -> str:
     return "met" if ok else "NOT met"
 
@@ -1117,6 +1275,10 @@ def main(args) -> dict:
         res["gust"] = bench_gust(args.quick)
         _print_gust(res["gust"])
         save()
+    if "i" in sections:
+        print("\n(i) the transpiration engine against the exact engine (AirfoilFlutterForcing-v1, turbulence)")
+        res["transpiration"] = bench_transpiration(args.quick)
+        save()
     if args.profile:
         res["profile_v1"] = profile_v1(args.quick)
         save()
@@ -1144,6 +1306,21 @@ def main(args) -> dict:
         warm = res["compile"]["warm"]["total_wall_s"]
         c = cold["total_wall_s"] - warm
         print(f"  compile: {c:.1f} s (cold {cold['total_wall_s']:.1f} s - warm {warm:.1f} s) < 15 s: {_target(c < 15)}")
+    tr = res.get("transpiration")
+    if tr:
+        b = tr["batched"]
+        rate = b["env_substeps_per_s"]["transpiration"]
+        print(f"  transpiration, N = 256: x{b['env_ratio']:.2f} the exact env >= 8: {_target(b['env_ratio'] >= 8)}")
+        print(f"  transpiration, N = 256: {rate:.0f} substeps/s >= 50,000: {_target(rate >= 5e4)}")
+        one = tr["single"]["transpiration_ms"]
+        print(f"  transpiration, one env step {one:.2f} ms <= 1 ms: {_target(one <= 1.0)}")
+        cold = tr["start"].get("v1 forcing, transpiration", {}).get("cold", {}).get("total_s")
+        warm = tr["start"].get("v1 forcing, transpiration", {}).get("warm", {}).get("total_s")
+        if cold is not None and warm is not None:
+            print(
+                f"  transpiration cold start {cold:.1f} s <= 20 s: {_target(cold <= 20)}; warm {warm:.2f} s <= 2 s:"
+                f" {_target(warm <= 2)}"
+            )
     res["total_s"] = time.perf_counter() - t0
     print(f"\ntotal {res['total_s']:.0f} s")
     if args.json:

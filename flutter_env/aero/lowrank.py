@@ -63,7 +63,7 @@ import numpy as np
 import scipy.linalg
 
 from .engines import FlowSample, node_potentials
-from .kernels import TWO_PI, nodal_from_panel, potential_coefficients
+from .kernels import TWO_PI
 from .lowrank_potential import potential_change
 from .lowrank_update import UPDATE_ILL_CONDITIONED, UPDATE_REFINED, UPDATE_SINGULAR, Structure, solve_update
 from .pairs import (
@@ -76,6 +76,7 @@ from .pairs import (
 from .panel import (
     collocation_points,
     influence_matrix,
+    node_potential_matrix,
     outward_node_normals,
     panel_directions,
     right_hand_side,
@@ -169,11 +170,7 @@ class FastEngine:
         # the undeformed node potentials φ = φ_fs + Q γ
         self.approach = outward_node_normals(nodes)
         self.cut = np.where(lower, LOWER_CUT, UPPER_CUT)
-        Q = np.empty((n1, n1))
-        for br, sel in (("lower", lower), ("upper", ~lower)):
-            pa, pb = potential_coefficients(nodes[sel], nodes, br, self.approach[sel])
-            Q[sel] = nodal_from_panel(pa, pb).imag / -TWO_PI
-        self.Q = np.ascontiguousarray(Q)
+        self.Q = node_potential_matrix(nodes, lower)
         self.phi_fs = np.ascontiguousarray((self.fs * nodes).real)
         # panel columns of the undeformed table, split for the kernels
         c, r = self.table.c, self.table.r

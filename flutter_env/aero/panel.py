@@ -22,6 +22,7 @@ from .contour import FlowError, points_inside
 from .kernels import (
     GAUGES,
     TWO_PI,
+    nodal_from_panel,
     normal_influence,
     paper_constant,
     potential_coefficients,
@@ -36,6 +37,8 @@ __all__ = [
     "right_hand_side",
     "inward_normals",
     "outward_node_normals",
+    "node_potential_matrix",
+    "paper_constant_weights",
     "points_inside",
 ]
 
@@ -328,6 +331,36 @@ def node_potential(nodes, gamma, U_inf, alpha=0.0) -> np.ndarray:
         w = fs * nodes[sel] + (1j / TWO_PI) * (pa @ gamma[:-1] + pb @ gamma[1:])
         phi[sel] = w.real
     return phi
+
+
+def node_potential_matrix(nodes, lower=None) -> np.ndarray:
+    """Q (n+1, n+1): the vortex sheet's potential at every node per unit nodal strength,
+    φ_sheet = Q γ (fluid-side limits, lower branch for ``lower`` nodes, by default those of
+    :func:`node_branch_mask`; the potential without the free stream)."""
+    nodes = np.asarray(nodes, dtype=complex)
+    lower = node_branch_mask(nodes) if lower is None else np.asarray(lower, dtype=bool)
+    approach = outward_node_normals(nodes)
+    Q = np.empty((nodes.size, nodes.size))
+    for br, sel in (("lower", lower), ("upper", ~lower)):
+        if not sel.any():
+            continue
+        pa, pb = potential_coefficients(nodes[sel], nodes, br, approach[sel])
+        Q[sel] = nodal_from_panel(pa, pb).imag / -TWO_PI
+    return np.ascontiguousarray(Q)
+
+
+def paper_constant_weights(nodes) -> np.ndarray:
+    """w (n+1,): Re of :func:`~flutter_env.aero.kernels.paper_constant` as a linear form
+    in γ, Re C(γ) = w·γ."""
+    nodes = np.asarray(nodes, dtype=complex)
+    a = nodes[:-1]
+    d = np.diff(nodes)
+    L = np.abs(d)
+    zk = a * np.conj(d / L)
+    c = np.zeros(nodes.size, dtype=complex)
+    c[:-1] += 0.75 * L + zk
+    c[1:] += 0.25 * L - zk
+    return ((1j / TWO_PI) * c).real
 
 
 def solve(nodes, U_inf: float = 1.0, alpha: float = 0.0, rho: float = 1.0) -> PanelSolution:

@@ -218,6 +218,8 @@ def failure_reason(text: str) -> str:
         return "non_finite"
     if "pitch left" in text:
         return "pitch_range"
+    if "transpiration engine" in text:
+        return "transpiration_range"
     return "simulation_error"
 
 

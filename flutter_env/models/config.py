@@ -23,6 +23,7 @@ from ..structure.section import SectionParameters
 __all__ = [
     "AERO_MODELS",
     "DT_MIN",
+    "FIDELITIES",
     "ConfigError",
     "FlutterConfig",
     "PHYSICAL_RANGES",
@@ -38,6 +39,10 @@ STRUCTURES = ("segment", "typical_section")
 WAKE_MODELS = ("body", "inertial", "free")
 PHI_GAUGES = ("paper", "infinity")
 SOLVERS = ("fast", "dense")
+#: How the unsteady model treats the segment's deformation: "exact" moves the panels (the
+#: reference); "transpiration" keeps the undeformed contour and carries the deformation in the
+#: wall condition (first order: the turned normal and the wall's velocity).
+FIDELITIES = ("exact", "transpiration")
 SPEED_READINGS = ("gamma", "velocity")
 FORCE_SCALES = ("tributary", "c3_chord2", "c3_chord1")
 NORMAL_READINGS = ("bisector", "chord", "undeformed")
@@ -177,6 +182,15 @@ class FlutterConfig:
         (:class:`flutter_env.aero.inflow.Gust`: step, sine, 1-cos or a sampled record);
         None (default): still air. The quasi-steady model has no wake and so no gust
         response; a gust there is refused.
+    fidelity : {"exact", "transpiration"}
+        Unsteady flow: "exact" (default) re-solves the panel system about the moved
+        contour (the reference, any deformation the rods allow); "transpiration" keeps
+        the undeformed contour, its matrix factored once, and puts the segment's
+        deformation into the wall condition and the pressure to first order (the
+        deformed panels' normals and the wall's velocity at the fixed collocation
+        points): several times faster, valid for small deformations (each moved panel
+        turned by at most :data:`~flutter_env.models.unsteady.transpiration.MAX_ROTATION`;
+        beyond it a run stops with an error that points at "exact").
     max_displacement : float or None
         A run stops with an error when a point moves farther than this from
         ξ*. Default: the shorter rest length of its rods. Given, it must lie
@@ -215,6 +229,7 @@ class FlutterConfig:
     wake_slots: int = 40
     far_wake: str = "exponential"
     gust: object | None = None
+    fidelity: str = "exact"
 
     def __post_init__(self):
         if self.aero not in AERO_MODELS:
@@ -282,7 +297,14 @@ class FlutterConfig:
                 warnings.warn(msg, stacklevel=3)
 
     def _check_unsteady(self):
+        if self.fidelity not in FIDELITIES:
+            raise ConfigError(f"fidelity must be one of {FIDELITIES}, got {self.fidelity!r}")
         if self.aero == "quasi_steady":
+            if self.fidelity != "exact":
+                raise ConfigError(
+                    'fidelity="transpiration" needs aero="unsteady": the paper\'s quasi-steady model solves'
+                    " the steady flow about the deformed shape itself"
+                )
             if self.gust is not None:
                 raise ConfigError(
                     'gust needs aero="unsteady": the paper\'s quasi-steady model has no wake and no gust'

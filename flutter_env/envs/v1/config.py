@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from ..._checks import integer, real_number
-from ..._status import STATUS_BOUND, STATUS_COLLAPSE, STATUS_NON_FINITE, STATUS_PITCH
+from ..._status import STATUS_BOUND, STATUS_COLLAPSE, STATUS_NON_FINITE, STATUS_PITCH, STATUS_TRANSPIRATION
 from ...models import FlutterConfig
 from ...structure.actuator import TrailingEdgeSegment, segment_airfoil
 from ...structure.section import SectionParameters
@@ -66,8 +66,10 @@ TERMINATION_REASONS = (
     "non_finite",
     "observation_limit",
     "solver_error",
+    "transpiration_range",
 )
 STATUS_REASON = {
+    STATUS_TRANSPIRATION: "transpiration_range",
     STATUS_NON_FINITE: "non_finite",
     STATUS_BOUND: "displacement_bound",
     STATUS_COLLAPSE: "collapse",

@@ -27,6 +27,7 @@ from gymnasium.error import ResetNeeded
 from ..._checks import real_number
 from ...errors import SimulationError
 from ...models import FlutterModel
+from ...models.config import FIDELITIES
 from ...models.unsteady import fast as uf
 from ...structure.actuator import TrailingEdgeSegment
 from ..base import check_action, choice
@@ -139,8 +140,9 @@ class SectionFlutterEnv(gym.Env):
     under the force held, a static divergence; a configuration without one
     even uncontrolled is refused when the env is made), a point beyond its
     rods' reach ("displacement_bound"), a collapsed rod, a non-finite state, an
-    observation beyond ±`observation_limit` ("observation_limit") or a solver
-    failure; `info["termination_reason"]` and `["termination_message"]` say
+    observation beyond ±`observation_limit` ("observation_limit"), a solver
+    failure or, with `fidelity="transpiration"`, a panel turned beyond that engine's
+    range ("transpiration_range"); `info["termination_reason"]` and `["termination_message"]` say
     which and why. Truncation: 400 control steps (800 time units, 10.8 cycle
     periods), registered.
 
@@ -176,6 +178,7 @@ class SectionFlutterEnv(gym.Env):
     | `model_options` | None | a dict | further FlutterConfig fields (e.g. `section`), not the env's own |
     | `gust` | None | None, `"dryden"`, `"von_karman"`, `"one_minus_cosine"` | each episode's gust (Gusts) |
     | `gust_options` | None | a dict | the gust's parameters (Gusts) |
+    | `fidelity` | `"exact"` | `"exact"`, `"transpiration"` | the flow engine (Fidelity) |
 
     `gust` and `gust_options` are checked with the rest (a negative or non-finite
     intensity, L ≤ 0, H ≤ 0 or longer than the episode, an unknown option: ValueError).
@@ -211,6 +214,16 @@ class SectionFlutterEnv(gym.Env):
     - `preview` (all): None, or a distance (semichords, ≤ 100) upstream of the leading edge
       where a sensor reads the gust; the observation then gains a last entry, its reading
       over `intensity` (or `amplitude`).
+
+    ## Fidelity
+
+    `fidelity="exact"` (the default, with which the shipped agents and the recorded
+    evaluations were made) moves the segment's panels; `"transpiration"` keeps the
+    undeformed contour and carries the deformation in the wall condition
+    (:mod:`flutter_env.models.unsteady.transpiration`): several times faster, within
+    the error table of docs/benchmarks.md of the exact engine. A panel turned beyond
+    its first-order range ends the episode ("transpiration_range", the message points
+    at the exact engine).
 
     ## Version History
 
@@ -252,11 +265,15 @@ class SectionFlutterEnv(gym.Env):
         model_options: dict | None = None,
         gust: str | None = None,
         gust_options: dict | None = None,
+        fidelity: str = "exact",
         _batch: bool = True,
     ):
         # every argument, before any work (config.check_arguments: type first, then range)
         choice("control", control, CONTROL_MODES)
         choice("start", start, START_RULES)
+        choice("fidelity", fidelity, FIDELITIES)
+        if model_options and "fidelity" in model_options:
+            raise ValueError("fidelity is the env's own argument: pass fidelity=..., not model_options['fidelity']")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}")
         a = check_arguments(
@@ -328,8 +345,10 @@ class SectionFlutterEnv(gym.Env):
             point_mass=a["point_mass"],
             rod_E=a["rod_E"],
             pretension=a["pretension"],
+            fidelity=fidelity,
             **(model_options or {}),
         )
+        self.fidelity = fidelity
         self.U_ratio = a["U_ratio"]
         # the observation's reference (offsets, scales, the amplitude penalty's unit): the cycle at
         # the nominal U/U_F, whatever this env's U_ratio, so that one policy sees one scaling

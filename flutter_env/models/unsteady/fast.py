@@ -36,10 +36,7 @@ codes (``STATUS_*``, :mod:`flutter_env._status`) are re-exported here.
 
 from __future__ import annotations
 
-from collections import namedtuple
-
 import numpy as np
-import scipy.linalg
 
 from ..._numba import BLOCK, KERNEL_FAMILIES, run_blocks
 from ..._status import (
@@ -50,13 +47,15 @@ from ..._status import (
     STATUS_NON_FINITE,
     STATUS_OK,
     STATUS_PITCH,
+    STATUS_TRANSPIRATION,
 )
 from ...aero.lowrank import FastEngine
 from ...aero.lowrank_update import Structure
-from ...aero.panel import collocation_points, influence_matrix, panel_directions
 from ...aero.unsteady import Kinematics
-from ...aero.wake import panel_potential, panel_velocity
+from .arrays import PITCH_RANGE, UGeometry, flow_geometry
 from .kernel import advance_unsteady
+from .kernel_transpiration import advance_transpiration
+from .transpiration import TranspirationEngine
 
 __all__ = [
     "PITCH_RANGE",
@@ -67,68 +66,12 @@ __all__ = [
     "STATUS_NON_FINITE",
     "STATUS_OK",
     "STATUS_PITCH",
+    "STATUS_TRANSPIRATION",
+    "UGeometry",
     "UnsteadyEngine",
     "UnsteadyRun",
     "advance_unsteady",
 ]
-
-#: |α - α0| (rad) beyond which the model stops a run: its wake and loads are linearised
-#: about the body frame (UnsteadyFlutterModel._check); an env may stop earlier (pitch_max).
-PITCH_RANGE = 0.5
-
-UGeometry = namedtuple(
-    "UGeometry",
-    [
-        "base",  # (n1,) undeformed nodes
-        "zc0",  # (n,) collocation points
-        "e0",  # (n,) panel directions
-        "c0",  # (n1,) circulation weights
-        "moving",
-        "half_width",
-        "lo",
-        "hi",
-        "rest",
-        "bound",
-        "U",
-        "rho",
-        "p_inf",
-        "p_in",
-        "dt",
-        "ell0",  # slot length U∞Δt
-        "z_ref",  # the pitch axis
-        "z_src",  # the interior source
-        "R_src",
-        "u0",  # (n1,) u of the undeformed contour
-        "A_u",  # (n1, n1)
-        "B_u",  # (n1, n1)
-        "Q",  # (n1, n1) node-potential matrix (paper constant included; the gauge is removed per step)
-        "norm_inf",
-        "panel_base",
-        "Kw",  # (n, N) normal influence of the slots per unit circulation (undeformed collocation points)
-        "Pw",  # (n1, N) their potential at the undeformed nodes per unit circulation
-        "wa",  # (N,) slot start
-        "wb",  # (N,) slot end
-        "rates",  # (r,) far-wake rates (empty: no far wake)
-        "Cn",  # (n, r)
-        "Cp",  # (n1, r)
-        "mass",
-        "E",
-        "pretension",
-        "paper_load",  # bool: the paper's sign of the point's pressure
-        "section",  # bool
-        "M_s",  # (2, 2)
-        "Minv_s",  # (2, 2)
-        "C_s",  # (2, 2)
-        "k_h",
-        "k_alpha",
-        "beta",
-        "freeplay",
-        "alpha0",
-        "pitch_max",  # |α - α0| beyond which a run stops (STATUS_PITCH)
-        "tol",
-        "cond_max",
-    ],
-)
 
 #: the unsteady structure: the fast engine's, with the Kutta row among the changed rows
 UStructure = Structure
@@ -143,34 +86,17 @@ class UnsteadyEngine:
 
     def __init__(self, model):
         cfg = model.config
-        flow = model.flow
-        if flow.config.wake != "body":
+        if model.flow.config.wake != "body":
             raise ValueError("the fast path needs the body-frame wake (wake='body')")
-        z = model.base_nodes
-        n1 = z.size
-        n = n1 - 1
-        self.n = n
         # (its airfoil, moving points, potential matrix and structure only). Rank up to half the
         # unknowns: two points of a segment on both surfaces change 26 rows and columns. The
         # capacitance bound is 1e8, not 1e4: a segment whose rods end at the trailing edge
         # changes the Kutta row's neighbours, and cond₁ K reaches 1.2e4 there while the
         # backward error η (checked every step, the guard that matters) stays at 1e-15.
         self.qs = qs = FastEngine(cfg, max_rank_fraction=0.5, capacitance_cond_max=1e8)
-        zc = collocation_points(z)
-        e = panel_directions(z)
-        L = np.abs(np.diff(z))
-        c0 = np.zeros(n1)
-        c0[:-1] += 0.5 * L
-        c0[1:] += 0.5 * L
-        h = flow.h
-        A_w, B_w = flow._wake_A, flow._wake_B
-        Kw = (e[:, None] * panel_velocity(zc[:, None], A_w, B_w)).imag / h  # per unit circulation
-        Pw = panel_potential(z[:, None], A_w, B_w) / h
-        K0 = Kw[:, 0] * h  # per unit density
-        u0 = np.concatenate([-K0 / h, [1.0 / h]])
-        A = influence_matrix(z)
-        A_u = A + np.outer(u0, c0)
-        B_u = scipy.linalg.inv(A_u, check_finite=False)
+        self.geo = flow_geometry(model, qs.Q, qs.panel_base, tol=qs.residual_tol, cond_max=qs.capacitance_cond_max)
+        self.n = n = self.geo.zc0.size
+        B_u = self.geo.B_u
         # the structure of the moved nodes, with the Kutta row n among the changed rows
         st = displaced_structure(model, qs)
         if st is None:
@@ -182,72 +108,6 @@ class UnsteadyEngine:
             B_out=np.ascontiguousarray(B_u[:, st.rows_out]),
         )
         self.st_qs = st  # the panel rows only, for the pair kernels
-        far = flow.far
-        if far is not None:
-            rates, Cn, Cp = far.rates, far.coefficients["normal"], far.coefficients["potential"]
-        else:
-            rates, Cn, Cp = np.zeros(0), np.zeros((n, 0)), np.zeros((n1, 0))
-        sec_on = model.section
-        if sec_on:
-            body = model.body
-            sec = body.params
-            M_s, C_s = body.M, body.C
-            k_h, k_alpha = body.k_h, body.k_alpha
-            beta, freeplay, alpha0 = sec.beta_alpha, sec.freeplay, sec.alpha0
-        else:
-            M_s = np.eye(2)
-            C_s = np.zeros((2, 2))
-            k_h = k_alpha = beta = freeplay = alpha0 = 0.0
-        self.geo = UGeometry(
-            base=z.copy(),
-            zc0=zc,
-            e0=e,
-            c0=c0,
-            moving=model.moving.astype(np.int64),
-            half_width=int(cfg.half_width),
-            lo=model.segment.lo.copy(),
-            hi=model.segment.hi.copy(),
-            rest=np.ascontiguousarray(model.segment.rest, dtype=float),
-            bound=np.asarray(model.segment.bound, dtype=float).copy(),
-            U=float(flow.config.U_inf),
-            rho=float(cfg.rho),
-            p_inf=float(cfg.p_inf),
-            p_in=float(model.p_in),
-            dt=float(cfg.dt),
-            ell0=float(h),
-            z_ref=complex(flow.z_ref),
-            z_src=complex(flow.z_src),
-            R_src=float(flow.R_src),
-            u0=u0,
-            A_u=np.ascontiguousarray(A_u),
-            B_u=np.ascontiguousarray(B_u),
-            Q=qs.Q,
-            norm_inf=float(np.max(np.sum(np.abs(A_u), axis=1))),
-            panel_base=qs.panel_base,
-            Kw=np.ascontiguousarray(Kw),
-            Pw=np.ascontiguousarray(Pw),
-            wa=A_w.copy(),
-            wb=B_w.copy(),
-            rates=np.ascontiguousarray(rates),
-            Cn=np.ascontiguousarray(Cn),
-            Cp=np.ascontiguousarray(Cp),
-            mass=float(cfg.mass),
-            E=float(cfg.E),
-            pretension=float(cfg.pretension),
-            paper_load=cfg.pressure == "paper",
-            section=bool(sec_on),
-            M_s=np.ascontiguousarray(M_s),
-            Minv_s=np.ascontiguousarray(np.linalg.inv(M_s)),
-            C_s=np.ascontiguousarray(C_s),
-            k_h=float(k_h),
-            k_alpha=float(k_alpha),
-            beta=float(beta),
-            freeplay=float(freeplay),
-            alpha0=float(alpha0),
-            pitch_max=PITCH_RANGE,
-            tol=float(qs.residual_tol),
-            cond_max=float(qs.capacitance_cond_max),
-        )
 
 
 def displaced_structure(model, engine: FastEngine):
@@ -259,8 +119,15 @@ class UnsteadyRun:
     """The compiled path's arrays for N environments of one unsteady configuration."""
 
     def __init__(self, model, N: int, pitch_max: float | None = None):
-        self.engine = UnsteadyEngine(model)
-        self.geo, self.st, self.sq = self.engine.geo, self.engine.st, self.engine.st_qs
+        self.fidelity = model.config.fidelity
+        if self.fidelity == "transpiration":
+            self.engine = TranspirationEngine(model)
+            self.geo, self.st, self.sq = self.engine.geo, self.engine.st, None
+            self.kernel = advance_transpiration
+        else:
+            self.engine = UnsteadyEngine(model)
+            self.geo, self.st, self.sq = self.engine.geo, self.engine.st, self.engine.st_qs
+            self.kernel = advance_unsteady
         if pitch_max is not None:
             if not 0.0 < pitch_max <= PITCH_RANGE:
                 raise ValueError(f"pitch_max must lie in (0, {PITCH_RANGE}] rad, got {pitch_max!r}")
@@ -358,7 +225,8 @@ class UnsteadyRun:
         fl.kin = Kinematics(
             alpha=float(self.q[e, 1]), h=float(self.q[e, 0]), alpha_dot=float(self.qd[e, 1]), h_dot=float(self.qd[e, 0])
         )
-        fl.nodes = model.nodes_for(self.xi[e])
+        # (the transpiration engine's flow stays on the undeformed contour)
+        fl.nodes = model.base_nodes.copy() if self.fidelity == "transpiration" else model.nodes_for(self.xi[e])
         fl.gamma = self.gamma[e].copy()
         fl.circulation = float(self.circ[e])
         fl.wake_G = self.G[e].copy()
@@ -381,12 +249,11 @@ class UnsteadyRun:
 
     def run(self, n_sub: int, active: np.ndarray) -> None:
         self._records(n_sub)
+        head = (self.geo, self.st) if self.sq is None else (self.geo, self.st, self.sq)
         run_blocks(
-            advance_unsteady,
+            self.kernel,
             (self.N + BLOCK - 1) // BLOCK,
-            self.geo,
-            self.st,
-            self.sq,
+            *head,
             int(n_sub),
             active,
             self.xi,
@@ -426,4 +293,6 @@ class UnsteadyRun:
         )
 
 
-KERNEL_FAMILIES[advance_unsteady] = "unsteady model"  # (its first call says so when it compiles: _numba.compile_notice)
+# (a family's first call says so when it compiles: _numba.compile_notice)
+KERNEL_FAMILIES[advance_unsteady] = "unsteady model"
+KERNEL_FAMILIES[advance_transpiration] = "unsteady model, transpiration"

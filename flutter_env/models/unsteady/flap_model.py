@@ -27,11 +27,10 @@ from ..._repr import short_repr
 from ...aero.unsteady import Kinematics, UnsteadyFlow
 from ...geometry import Airfoil
 from ...structure.flap import FlapBody, FlapHinge, FlapSection
+from ..config import FIDELITIES
 from .section_model import FlowSteppedBody, set_up_section_flow
 
 __all__ = ["FIDELITIES", "FlapSectionModel", "FlapTrajectory"]
-
-FIDELITIES = ("exact", "transpiration")
 
 
 @dataclass

@@ -50,6 +50,7 @@ from ..base import FlutterModel, StepRecords, failure_reason, resolve_config
 from ..config import ConfigError, FlutterConfig
 from . import fast as uf
 from .map import OneStepMap, static_equilibrium
+from .transpiration import check_rotation, panel_rotations
 
 __all__ = ["UnsteadyAdvance", "UnsteadyFlutterModel", "UnsteadyState", "UnsteadyTrajectory"]
 
@@ -453,7 +454,13 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         a_pt = (F - c * v_new) / m
         v_pred = v_new + 0.5 * dt * a_pt  # the points' velocity at t_{n+1}, predicted
         v_wall = self.node_velocities(v_pred)
-        step = self.flow.step(kin, nodes=self.nodes_for(xi_new), node_velocity=v_wall)
+        nodes = self.nodes_for(xi_new)
+        if cfg.fidelity == "transpiration":  # the undeformed contour, the deformation in the wall condition
+            rotation = panel_rotations(self.base_nodes, nodes)
+            check_rotation((st.n + 1) * dt, rotation)
+            step = self.flow.step(kin, node_velocity=v_wall, panel_rotation=rotation)
+        else:
+            step = self.flow.step(kin, nodes=nodes, node_velocity=v_wall)
         # the actuator (commanded force and damper) pushes on the section as on the point
         actuator = f - c * v_pred
         new = self._sample((st.n + 1) * dt, st.n + 1, xi_new, v_new, q, st.qd, st.qdd, self.flow, step, actuator)

@@ -1,0 +1,443 @@
+"""The compiled step of the unsteady flutter model on its undeformed contour (the
+transpiration fidelity, one kernel family of its own): ``advance_transpiration`` advances N
+environments of one configuration over whole control steps. Its arrays and the first-order
+model are described in :mod:`flutter_env.models.unsteady.transpiration`, which builds them.
+
+Per substep and environment: the mechanics' predictor (as the exact path's), the moved
+panels' directions (the wall condition's and the pressure's normals), the right-hand side
+with the fixed wake influences, then γ = B_u b, φ = Q γ + … as one product of each fixed
+matrix per block of environments; the loads on the fixed panels with the turned normals,
+the points' loads on the deformed contour, the section's corrector. No matrix changes, so
+there is no update to refuse and no fallback.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..._dense import copy1, row_dot, rows_dot
+from ..._numba import BLOCK, jit
+from ..._status import STATUS_NON_FINITE, STATUS_OK, STATUS_PITCH, STATUS_TRANSPIRATION
+from ...aero.inflow import gust_at, gust_mean, onset_at, translation_velocity
+from ...aero.kernels import TWO_PI
+from ...structure.kernels import point_checks, set_nodes
+from .kernel import _node_velocities, _restoring, _rod_force, _section_accel, _shift_wake, _source_strength
+
+__all__ = ["advance_transpiration"]
+
+
+@jit
+def advance_transpiration(
+    blk_lo,
+    blk_hi,
+    g,
+    tr,
+    n_sub,
+    active,
+    xi,
+    v,
+    q,
+    qd,
+    qdd,
+    gamma,
+    circ,
+    G,
+    mom,
+    phi1,
+    phi0,
+    nstep,
+    point_load,
+    sec_force,
+    lift,
+    moment,
+    phi_pts,
+    dphi_pts,
+    damping,
+    force,
+    gust_code,
+    gust_par,
+    gust_samples,
+    rec_lift,
+    rec_v,
+    rec_xi,
+    rec_q,
+    rec_qd,
+    rec_phi,
+    rec_dphi,
+    status,
+    n_done,
+    fail,
+    stats,
+):
+    """Advance the ``active`` environments by up to ``n_sub`` substeps in place: the
+    arrays and records of :func:`~flutter_env.models.unsteady.kernel.advance_unsteady`;
+    ``tr`` the moved panels (``R``, sorted) and the rotation limit (``max_rotation``).
+    ``stats`` (N, 3): the largest panel rotation (rad) so far, then zeros."""
+    N = xi.shape[0]
+    n1 = g.base.size
+    n = n1 - 1
+    k = g.moving.size
+    R = tr.R
+    rp = R.size
+    NW = G.shape[1]
+    nr = g.rates.size
+    dt = g.dt
+    for blk in range(blk_lo, blk_hi):
+        e0 = blk * BLOCK
+        e1 = min(N, e0 + BLOCK)
+        nb = e1 - e0
+        nodes = np.empty((nb, n1), dtype=np.complex128)
+        ed = np.empty((nb, rp), dtype=np.complex128)  # the moved panels' deformed directions
+        Bb = np.empty((nb, n1))
+        Yb = np.empty((n1, nb))
+        Gam = np.empty((nb, n1))
+        QG = np.empty((n1, nb))
+        Gn = np.empty((nb, NW))
+        mn = np.empty((nb, max(nr, 1)))
+        vz = np.empty((nb, n1), dtype=np.complex128)
+        xi_new = np.empty((nb, k), dtype=np.complex128)
+        v_new = np.empty((nb, k), dtype=np.complex128)
+        q_new = np.empty((nb, 2))
+        qd_half = np.empty((nb, 2))
+        qd_pred = np.empty((nb, 2))
+        Qsrc = np.empty(nb)
+        Fp = np.empty(k, dtype=np.complex128)
+        Frod = np.empty(k, dtype=np.complex128)
+        Fact = np.empty((nb, k), dtype=np.complex128)
+        G_new = np.empty(NW)
+        m_new = np.empty(nr)
+        phi = np.empty(n1)
+        dph = np.empty(n1)
+        pan_p = np.empty(n)
+        pan_u2 = np.empty(n)
+        accel = np.empty(2)
+        Fsec = np.empty(2)
+        run = np.zeros(nb, dtype=np.bool_)
+        for b in range(nb):
+            e = e0 + b
+            run[b] = active[e]
+            status[e] = STATUS_OK
+            n_done[e] = 0
+        for s in range(n_sub):
+            any_run = False
+            # -- phase A: mechanics predictor, the deformed directions, the right-hand side
+            for b in range(nb):
+                if not run[b]:
+                    continue
+                e = e0 + b
+                any_run = True
+                _rod_force(g, xi[e], Frod)
+                alpha = q[e, 1]
+                for p in range(k):
+                    F = Frod[p] + point_load[e, p] + force[e, p]
+                    if g.section:
+                        rr = xi[e, p] - g.z_ref
+                        acc = (
+                            -1j * qdd[e, 0] * np.exp(1j * alpha)
+                            - (1j * qdd[e, 1] + qd[e, 1] ** 2) * rr
+                            - 2j * qd[e, 1] * v[e, p]
+                        )
+                        F = F - g.mass * acc
+                    Fp[p] = F
+                    cp = damping[e, p]
+                    if nstep[e] == 0:
+                        v_new[b, p] = v[e, p] + 0.5 * dt * (F - cp * v[e, p]) / g.mass
+                    else:
+                        hh = 0.5 * dt * cp / g.mass
+                        v_new[b, p] = (v[e, p] * (1.0 - hh) + dt * F / g.mass) / (1.0 + hh)
+                    xi_new[b, p] = xi[e, p] + dt * v_new[b, p]
+                if g.section:
+                    for j in range(2):
+                        qd_half[b, j] = qd[e, j] + 0.5 * dt * qdd[e, j]
+                        q_new[b, j] = q[e, j] + dt * qd_half[b, j]
+                        qd_pred[b, j] = qd_half[b, j] + 0.5 * dt * qdd[e, j]
+                else:
+                    for j in range(2):
+                        qd_half[b, j] = qd[e, j]
+                        q_new[b, j] = q[e, j]
+                        qd_pred[b, j] = qd[e, j]
+                for p in range(k):
+                    a_pt = (Fp[p] - damping[e, p] * v_new[b, p]) / g.mass
+                    Fp[p] = v_new[b, p] + 0.5 * dt * a_pt
+                    Fact[b, p] = force[e, p] - damping[e, p] * Fp[p]
+                _node_velocities(g, Fp, vz[b])
+                copy1(nodes[b], g.base)
+                set_nodes(g, xi_new[b], nodes[b])
+                nd = nodes[b]
+                # the moved panels' directions and their turn from the undeformed ones
+                worst = 0.0
+                wj = 0
+                for j in range(rp):
+                    kk = R[j]
+                    d = nd[kk + 1] - nd[kk]
+                    ee = d / abs(d)
+                    ed[b, j] = ee
+                    turn = ee * np.conj(g.e0[kk])
+                    ang = abs(np.arctan2(turn.imag, turn.real))
+                    if not ang <= worst:
+                        worst = ang
+                        wj = kk
+                if worst > stats[e, 0]:
+                    stats[e, 0] = worst
+                if not worst <= tr.max_rotation:
+                    status[e] = STATUS_TRANSPIRATION
+                    fail[e, 0] = (nstep[e] + 1) * dt
+                    fail[e, 1] = wj
+                    fail[e, 2] = worst
+                    fail[e, 3] = q_new[b, 1]
+                    run[b] = False
+                    continue
+                _shift_wake(g, G[e], mom[e], G_new, m_new)
+                for w in range(NW):
+                    Gn[b, w] = G_new[w]
+                for i in range(nr):
+                    mn[b, i] = m_new[i]
+                # the source of the deforming wall (its flux through the fixed contour)
+                Qs = _source_strength(R, g.base, vz[b])
+                Qsrc[b] = Qs
+                rhs = Bb[b]
+                a_new = q_new[b, 1]
+                rot = np.exp(1j * a_new)
+                onset0 = translation_velocity(g.U, rot, qd_pred[b, 0])
+                gc = gust_code[e]
+                gp = gust_par[e]
+                t_new = (nstep[e] + 1) * dt
+                rot_in = np.exp(-1j * a_new)
+                slot = 0
+                for l in range(n):
+                    zc = g.zc0[l]
+                    if slot < rp and R[slot] == l:
+                        ee = ed[b, slot]
+                        vm = 0.5 * (vz[b, l] + vz[b, l + 1])
+                        slot += 1
+                    else:
+                        ee = g.e0[l]
+                        vm = 0.0j
+                    W = onset_at(onset0, qd_pred[b, 1], zc, g.z_ref) - vm
+                    if gc != 0:  # the gust's mean over the (fixed) panel, in body components
+                        Xa = (g.z_ref - 1j * q_new[b, 0] + (g.base[l] - g.z_ref) * rot_in).real
+                        Xb = (g.z_ref - 1j * q_new[b, 0] + (g.base[l + 1] - g.z_ref) * rot_in).real
+                        rec = gust_samples[e, : int(gp[6])]
+                        wg = gust_mean(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], rec, Xa, Xb, t_new, g.U)
+                        W = W + 1j * wg * rot
+                    if Qs != 0.0:
+                        W = W + (Qs / TWO_PI) / np.conj(zc - g.z_src)
+                    val = -(ee * np.conj(W)).imag
+                    acc = 0.0
+                    Kl = g.Kw[l]
+                    for w in range(1, NW):
+                        acc += Kl[w] * G_new[w]
+                    for i in range(nr):
+                        acc += g.Cn[l, i] * m_new[i]
+                    rhs[l] = val - acc + g.u0[l] * circ[e]
+                rhs[n] = circ[e] / g.ell0
+            if not any_run:
+                break
+            # -- phase B: γ = B_u b for the block
+            rows_dot(g.B_u, Bb, Yb)
+            for b in range(nb):
+                for i in range(n1):
+                    Gam[b, i] = Yb[i, b]
+            # -- phase C: the sheet's node potentials Q γ (the paper constant folded in)
+            rows_dot(g.Q, Gam, QG)
+            # -- phase D: the wake, φ, the pressure, the loads, the checks, the commit
+            for b in range(nb):
+                if not run[b]:
+                    continue
+                e = e0 + b
+                gm = Gam[b]
+                nd = nodes[b]
+                Gb = row_dot(g.c0, gm)
+                for w in range(NW):
+                    G_new[w] = Gn[b, w]
+                for i in range(nr):
+                    m_new[i] = mn[b, i]
+                G_new[0] = circ[e] - Gb
+                a_new = q_new[b, 1]
+                h_new = q_new[b, 0]
+                rot = np.exp(-1j * a_new)
+                gw = 0.0
+                for w in range(NW):
+                    gw += G_new[w]
+                if nr > 0:
+                    gw += m_new[0]
+                Qs = Qsrc[b]
+                for i in range(n1):
+                    val = QG[i, b]
+                    Pi = g.Pw[i]
+                    for w in range(NW):
+                        val += Pi[w] * G_new[w]
+                    for j in range(nr):
+                        val += g.Cp[i, j] * m_new[j]
+                    if Qs != 0.0:
+                        val += (Qs / TWO_PI) * np.log(abs(g.base[i] - g.z_src) / g.R_src)
+                    Z = g.z_ref - 1j * h_new + (g.base[i] - g.z_ref) * rot
+                    val += g.U * Z.real
+                    val += (Gb + gw) * a_new / TWO_PI
+                    phi[i] = val
+                if nstep[e] >= 1:
+                    for i in range(n1):
+                        dph[i] = (3.0 * phi[i] - 4.0 * phi1[e, i] + phi0[e, i]) / (2.0 * dt)
+                else:
+                    for i in range(n1):
+                        dph[i] = (phi[i] - phi1[e, i]) / dt
+                # the pressure at the fixed panels' midpoints, the moved ones' normals turned
+                Fx = 0.0 + 0.0j
+                Mom = 0.0
+                adot = qd_pred[b, 1]
+                hdot = qd_pred[b, 0]
+                gc = gust_code[e]
+                gp = gust_par[e]
+                t_new = (nstep[e] + 1) * dt
+                slot = 0
+                for kk in range(n):
+                    Lk = tr.L0[kk]
+                    if slot < rp and R[slot] == kk:
+                        ek = ed[b, slot]
+                        vm = 0.5 * (vz[b, kk] + vz[b, kk + 1])
+                        slot += 1
+                    else:
+                        ek = g.e0[kk]
+                        vm = 0.0j
+                    no = 1j * ek
+                    mid = g.zc0[kk]
+                    Vm = (-1j * hdot - 1j * adot * (mid - g.z_ref) * rot) + vm * rot
+                    ut = (phi[kk + 1] - phi[kk]) / Lk
+                    Vn = (np.conj(Vm) * (no * rot)).real
+                    if gc == 0:
+                        u = (ut * ek + Vn * no) * rot
+                        u2 = u.real * u.real + u.imag * u.imag
+                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * u).real
+                        pk = g.p_inf + g.rho * (0.5 * g.U * g.U - 0.5 * u2 - dfix)
+                    else:
+                        Xm = (g.z_ref - 1j * h_new + (mid - g.z_ref) * rot).real
+                        wg = gust_at(
+                            gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], gust_samples[e, : int(gp[6])], Xm, t_new, g.U
+                        )
+                        gn = (np.conj(1j * wg) * (no * rot)).real
+                        grad = (ut * ek + (Vn - gn) * no) * rot
+                        u = grad + 1j * wg
+                        u2 = u.real * u.real + u.imag * u.imag
+                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * grad).real
+                        pk = g.p_inf + g.rho * (0.5 * (g.U * g.U + wg * wg) - 0.5 * u2 - dfix)
+                    pan_p[kk] = pk
+                    pan_u2[kk] = u2
+                    fk = -pk * no * Lk
+                    Fx += fk
+                    Mom += -(np.conj(mid - g.z_ref) * fk).imag
+                F_in = Fx * rot
+                # the points' loads (p - p_in) n_in ℓ on the deformed contour
+                for p in range(k):
+                    d = g.moving[p]
+                    aa = nd[d] - nd[d - 1]
+                    bb = nd[d + 1] - nd[d]
+                    la, lb = abs(aa), abs(bb)
+                    sv = -1j * (aa / la + bb / lb)
+                    n_in = sv / abs(sv)
+                    ell = 0.5 * (la + lb)
+                    wa_, wb_ = la / (la + lb), lb / (la + lb)
+                    if g.paper_load:
+                        u2p = wa_ * pan_u2[d - 1] + wb_ * pan_u2[d]
+                        pp = g.rho * (0.5 * u2p - dph[d] + 0.5 * g.U * g.U + g.p_inf / g.rho)
+                    else:
+                        pp = wa_ * pan_p[d - 1] + wb_ * pan_p[d]
+                    Fp[p] = (pp - g.p_in) * n_in * ell
+                if g.section:
+                    Fs = F_in
+                    Ms = Mom
+                    for p in range(k):
+                        fpi = Fp[p] * rot
+                        Fs -= fpi
+                        Ms -= -(np.conj((xi_new[b, p] - g.z_ref) * rot) * fpi).imag
+                        for j in range(2):
+                            zj = g.lo[p] if j == 0 else g.hi[p]
+                            dvec = zj - xi_new[b, p]
+                            rr_ = abs(dvec)
+                            T = (g.E * (rr_ / g.rest[p, j] - 1.0) + g.pretension) * dvec / rr_
+                            Rr = -T * rot
+                            Fs += Rr
+                            Ms += -(np.conj((zj - g.z_ref) * rot) * Rr).imag
+                        Ra = -Fact[b, p] * rot
+                        Fs += Ra
+                        Ms += -(np.conj((xi_new[b, p] - g.z_ref) * rot) * Ra).imag
+                    Fsec[0] = -Fs.imag
+                    Fsec[1] = Ms
+                else:
+                    Fsec[0] = 0.0
+                    Fsec[1] = 0.0
+                code = STATUS_OK
+                fp = 0
+                fval = 0.0
+                finite = np.isfinite(F_in.real) and np.isfinite(F_in.imag) and np.isfinite(Mom)
+                for p in range(k):
+                    if not (np.isfinite(xi_new[b, p].real) and np.isfinite(xi_new[b, p].imag)):
+                        finite = False
+                    if not (np.isfinite(v_new[b, p].real) and np.isfinite(v_new[b, p].imag)):
+                        finite = False
+                for j in range(2):
+                    if not np.isfinite(q_new[b, j]):
+                        finite = False
+                if not finite:
+                    code = STATUS_NON_FINITE
+                if code == STATUS_OK:
+                    code, fp, fval = point_checks(g, xi_new[b])
+                if code == STATUS_OK and g.section and abs(q_new[b, 1] - g.alpha0) > g.pitch_max:
+                    code = STATUS_PITCH
+                    fval = abs(q_new[b, 1] - g.alpha0)
+                if code != STATUS_OK:
+                    status[e] = code
+                    fail[e, 0] = (nstep[e] + 1) * dt
+                    fail[e, 1] = fp
+                    fail[e, 2] = fval
+                    fail[e, 3] = q_new[b, 1]
+                    run[b] = False
+                    continue
+                if g.section:
+                    lhs00 = 2.0 * g.M_s[0, 0] / dt + g.C_s[0, 0]
+                    lhs01 = 2.0 * g.M_s[0, 1] / dt + g.C_s[0, 1]
+                    lhs10 = 2.0 * g.M_s[1, 0] / dt + g.C_s[1, 0]
+                    lhs11 = 2.0 * g.M_s[1, 1] / dt + g.C_s[1, 1]
+                    r0 = (2.0 / dt) * (g.M_s[0, 0] * qd_half[b, 0] + g.M_s[0, 1] * qd_half[b, 1]) + Fsec[0]
+                    r1 = (2.0 / dt) * (g.M_s[1, 0] * qd_half[b, 0] + g.M_s[1, 1] * qd_half[b, 1]) + Fsec[1]
+                    r0 -= g.k_h * q_new[b, 0]
+                    r1 -= _restoring(g, q_new[b, 1])
+                    det = lhs00 * lhs11 - lhs01 * lhs10
+                    qd[e, 0] = (lhs11 * r0 - lhs01 * r1) / det
+                    qd[e, 1] = (lhs00 * r1 - lhs10 * r0) / det
+                    q[e, 0] = q_new[b, 0]
+                    q[e, 1] = q_new[b, 1]
+                    _section_accel(g, q[e], qd[e], Fsec, accel)
+                    qdd[e, 0] = accel[0]
+                    qdd[e, 1] = accel[1]
+                for p in range(k):
+                    xi[e, p] = xi_new[b, p]
+                    v[e, p] = v_new[b, p]
+                    point_load[e, p] = Fp[p]
+                    d = g.moving[p]
+                    dphi_pts[e, p] = dph[d]
+                    phi_pts[e, p] = phi[d]
+                    rec_v[e, s, p] = v_new[b, p]
+                    rec_xi[e, s, p] = xi_new[b, p]
+                sec_force[e, 0] = Fsec[0]
+                sec_force[e, 1] = Fsec[1]
+                rec_q[e, s, 0] = q[e, 0]
+                rec_q[e, s, 1] = q[e, 1]
+                rec_qd[e, s, 0] = qd[e, 0]
+                rec_qd[e, s, 1] = qd[e, 1]
+                for p in range(k):
+                    rec_phi[e, s, p] = phi_pts[e, p]
+                    rec_dphi[e, s, p] = dphi_pts[e, p]
+                copy1(gamma[e], gm)
+                circ[e] = Gb
+                for w in range(NW):
+                    G[e, w] = G_new[w]
+                for i in range(nr):
+                    mom[e, i] = m_new[i]
+                for i in range(n1):
+                    phi0[e, i] = phi1[e, i]
+                    phi1[e, i] = phi[i]
+                lift[e] = F_in.imag
+                moment[e] = Mom
+                rec_lift[e, s] = F_in.imag
+                nstep[e] += 1
+                n_done[e] = s + 1

@@ -1,0 +1,99 @@
+"""The transpiration fidelity of the unsteady model: the segment's deformation carried by
+the wall condition on the undeformed contour, so that the panel matrix never changes.
+
+The exact path (:mod:`flutter_env.models.unsteady.fast`) moves the panels: every substep it
+updates the factored matrix by a low-rank correction for the panels the segment touches.
+For deformations of about a percent of the chord (the v1 segment moves by 0.027 b at full
+force) aeroelastic codes keep the geometry fixed and move the boundary condition instead
+(a *transpiration* condition): to first order in the deformation,
+
+- the wall condition at the fixed collocation point of a moved panel is taken along the
+  deformed panel's normal, with the wall's velocity there (the panel's mean node velocity);
+- the pressure of that panel acts along the deformed normal (its length and midpoint the
+  undeformed ones);
+- the points' own loads (the segment's forces) are read on the deformed contour, as in the
+  exact path; the wake, the far-wake filter, the unsteady Kutta condition and ∂φ/∂t at
+  the fixed nodes are the exact path's about the undeformed contour.
+
+The matrix A_u (Kelvin eliminated) is inverted once; a substep is a product with B_u and
+one with the node-potential matrix per block of environments, plus the fixed wake
+influences (:mod:`.kernel_transpiration`). The first-order model stops a run whose moved
+panel turns by more than :data:`MAX_ROTATION` (status ``STATUS_TRANSPIRATION``; its
+message points at ``fidelity="exact"``). docs/benchmarks.md gives its error against the
+exact path and its speed.
+"""
+
+from __future__ import annotations
+
+from collections import namedtuple
+
+import numpy as np
+
+from ...aero.panel import node_potential_matrix, paper_constant_weights
+from ...errors import SimulationError
+from .fast import flow_geometry
+
+__all__ = ["MAX_ROTATION", "TStructure", "TranspirationEngine", "check_rotation", "panel_rotations"]
+
+#: The largest turn (rad) of a moved panel the transpiration engine accepts, that of the flow's
+#: transpiration condition (:meth:`~flutter_env.aero.unsteady.UnsteadyFlow.step`). The v1
+#: segment's full push (F_max = 0.25) turns its steepest panel by 0.35 rad held and 0.40 rad
+#: in the overshoot of a step; docs/benchmarks.md measures the error there.
+MAX_ROTATION = 0.5
+
+TStructure = namedtuple(
+    "TStructure",
+    [
+        "R",  # (r,) the panels the moving points touch, sorted
+        "L0",  # (n,) the undeformed panels' lengths
+        "max_rotation",
+    ],
+)
+
+
+def moved_panels(model) -> np.ndarray:
+    """The panels whose end nodes the segment moves (sorted)."""
+    nodes = np.asarray(model.segment.changed_nodes(), dtype=np.int64)
+    n = model.base_nodes.size - 1
+    panels = set()
+    for i in nodes:
+        if i > 0:
+            panels.add(int(i) - 1)
+        if i < n:
+            panels.add(int(i))
+    return np.array(sorted(panels), dtype=np.int64)
+
+
+def panel_rotations(base, nodes) -> np.ndarray:
+    """Each panel's turn (rad, counterclockwise) from the contour ``base`` to ``nodes``."""
+    return np.angle(np.diff(nodes) / np.diff(base))
+
+
+def check_rotation(t: float, rotation: np.ndarray, limit: float = MAX_ROTATION) -> None:
+    """Raise SimulationError when a panel turns beyond the transpiration engine's range."""
+    worst = int(np.argmax(np.abs(rotation)))
+    if abs(rotation[worst]) > limit:
+        raise SimulationError(transpiration_message(t, worst, abs(rotation[worst]), limit))
+
+
+def transpiration_message(t: float, panel: int, value: float, limit: float = MAX_ROTATION) -> str:
+    return (
+        f"the segment turned panel {panel} by {value:.4g} rad at t = {t:.6g}, beyond the transpiration"
+        f' engine\'s first-order range of {limit:g} rad (MAX_ROTATION); use fidelity="exact" for'
+        " deformations this large"
+    )
+
+
+class TranspirationEngine:
+    """The precomputed arrays of one unsteady configuration on its undeformed contour
+    (``model`` an :class:`~flutter_env.models.unsteady.model.UnsteadyFlutterModel`, body-frame
+    wake): :func:`~flutter_env.models.unsteady.fast.flow_geometry` with the node-potential
+    matrix less the paper constant's linear form, and the moved panels."""
+
+    def __init__(self, model):
+        z = model.base_nodes
+        lower = model.flow.lower
+        Q = node_potential_matrix(z, lower) - paper_constant_weights(z)[None, :]
+        self.geo = flow_geometry(model, Q, np.zeros((5, 0)))
+        R = moved_panels(model)
+        self.st = TStructure(R=R, L0=np.ascontiguousarray(np.abs(np.diff(z))), max_rotation=float(MAX_ROTATION))

@@ -1,0 +1,307 @@
+#!/usr/bin/env python
+"""The transpiration engine's error against the exact (moved-panel) engine on the v1 section.
+
+    python scripts/transpiration_error.py            # about 3 minutes on 2 cores
+    python scripts/transpiration_error.py --replot   # the page again from docs/transpiration.json
+
+Writes docs/transpiration.md and docs/transpiration.json. Rows, each at F_max/4, F_max/2 and
+F_max (F_max = 0.25 per point, the v1 default):
+
+1. static authority: ΔC_L and ΔC_M of a held push (every point, -y of the body frame) on the
+   v1 airfoil held at α0 = 3° (``structure="segment"``, the segment damped at c = 10 so that
+   it settles), each engine against its own unpushed state;
+2. harmonic authority: the first harmonic of C_L and C_M under F sin(ω_F t), ω_F the
+   uncontrolled cycle's frequency, fitted over 4 periods after 2;
+3. the uncontrolled limit cycle of AirfoilFlutterForcing-v1 (its reference cycle: pitch
+   amplitude, frequency, mean lift);
+4. 400-step episodes of AirfoilFlutterForcing-v1 (seeds 0-2, one batched vector env per
+   engine) under the shipped PPO agent and under the best constant (a full push): the mean
+   lift gain;
+5. the static authority's error on NACA 0004 and on NACA 0012 at F_max/16: the reason.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+sys.path.insert(0, ROOT)
+
+DOCS = os.path.join(ROOT, "docs")
+OUT_JSON = os.path.join(DOCS, "transpiration.json")
+OUT_MD = os.path.join(DOCS, "transpiration.md")
+F_MAX = 0.25
+FORCES = (F_MAX / 4, F_MAX / 2, F_MAX)
+SEEDS = (0, 1, 2)
+FIDELITIES = ("exact", "transpiration")
+
+
+def _fixed_config(fidelity, naca="0012"):
+    from flutter_env.envs.v1.config import DEFAULT_ALPHA0, v1_config
+    from flutter_env.structure import segment_airfoil
+
+    base = v1_config()
+    af, moving = segment_airfoil(naca, chord=2.0, n_panels=120)
+    return base.replace(
+        airfoil=af,
+        moving_nodes=moving,
+        structure="segment",
+        section=None,
+        U_star=None,
+        alpha=DEFAULT_ALPHA0,
+        fidelity=fidelity,
+    )
+
+
+def static_authority(fidelity, F, naca="0012", steps=800):
+    from flutter_env.models import FlutterModel
+
+    out = []
+    for f in (0.0, F):
+        m = FlutterModel(_fixed_config(fidelity, naca))
+        r = m.advance(steps, force=np.full(m.k, -1j * f), damping=np.full(m.k, 10.0))
+        if r.status != "ok":
+            raise RuntimeError(f"static run {fidelity} F = {f}: {r.message}")
+        m_hist = r.lift[-50:].mean()
+        out.append((m_hist, m.state.moment))
+    return out[1][0] - out[0][0], 0.5 * (out[1][1] - out[0][1])  # C_L = L, C_M = M / (q∞ c²) = M / 2
+
+
+def harmonic_authority(fidelity, F, omega, periods=(2, 4)):
+    from flutter_env.models import FlutterModel
+
+    m = FlutterModel(_fixed_config(fidelity))
+    dt = m.config.dt
+    n_tr = int(round(periods[0] * 2 * math.pi / omega / dt))
+    n_fit = int(round(periods[1] * 2 * math.pi / omega / dt))
+    lift, mom, t = [], [], []
+    c = np.full(m.k, 0.5)  # the v1 segment's structural damping
+    for i in range(n_tr + n_fit):
+        ti = (i + 0.5) * dt
+        r = m.advance(1, force=np.full(m.k, -1j * F * math.sin(omega * ti)), damping=c)
+        if r.status != "ok":
+            raise RuntimeError(f"harmonic run {fidelity} F = {F}: {r.message}")
+        if i >= n_tr:
+            lift.append(r.lift[-1])
+            mom.append(0.5 * m.state.moment)
+            t.append(m.state.t)
+    t = np.array(t)
+    X = np.column_stack([np.ones_like(t), np.cos(omega * t), np.sin(omega * t)])
+    out = []
+    for y in (np.array(lift), np.array(mom)):
+        a, b, s = np.linalg.lstsq(X, y, rcond=None)[0]
+        out.append(complex(s, b))  # the phasor against the force's sin(ω t)
+    return out
+
+
+def cycle(fidelity):
+    from flutter_env.envs.v1.config import DEFAULT_SEGMENT_DAMPING, DEFAULT_SUBSTEPS, v1_config
+    from flutter_env.envs.v1.reference import reference_cycle
+
+    ref = reference_cycle(v1_config(fidelity=fidelity), DEFAULT_SEGMENT_DAMPING, DEFAULT_SUBSTEPS)
+    return {
+        "pitch_amplitude_deg": math.degrees(float(ref.amplitude_q[1])),
+        "frequency": float(ref.frequency),
+        "mean_lift": float(ref.mean_lift),
+        "lift_eq": float(ref.lift_eq),
+    }
+
+
+def episodes(fidelity, F, policy):
+    from agents.evaluate import run_episodes_batched
+
+    recs = run_episodes_batched("AirfoilFlutterForcing-v1", policy, SEEDS, {"F_max": F, "fidelity": fidelity})
+    return {
+        "gains": [r["mean_lift_gain"] for r in recs],
+        "mean_gain": float(np.mean([r["mean_lift_gain"] for r in recs])),
+        "terminations": [r["termination_reason"] for r in recs if r["terminated"]],
+    }
+
+
+def measure() -> dict:
+    t0 = time.perf_counter()
+    res = {"forces": list(FORCES), "seeds": list(SEEDS)}
+    res["cycle"] = {f: cycle(f) for f in FIDELITIES}
+    print(f"cycles done ({time.perf_counter() - t0:.0f} s)", flush=True)
+    omega = res["cycle"]["exact"]["frequency"]
+    res["omega"] = omega
+    res["static"], res["harmonic"], res["episodes"] = [], [], []
+    for F in FORCES:
+        row = {"F": F}
+        for fid in FIDELITIES:
+            row[fid] = static_authority(fid, F)
+        res["static"].append(row)
+        hrow = {"F": F}
+        for fid in FIDELITIES:
+            L, M = harmonic_authority(fid, F, omega)
+            hrow[fid] = {"CL": [L.real, L.imag], "CM": [M.real, M.imag]}
+        res["harmonic"].append(hrow)
+        for policy in ("ppo:agents/pretrained/AirfoilFlutterForcing-v1", "constant:1"):
+            erow = {"F": F, "policy": policy}
+            for fid in FIDELITIES:
+                erow[fid] = episodes(fid, F, policy)
+            res["episodes"].append(erow)
+        print(f"F = {F:g} done ({time.perf_counter() - t0:.0f} s)", flush=True)
+    res["thickness"] = []
+    for naca in ("0004", "0012"):
+        e = static_authority("exact", F_MAX / 16, naca)[0]
+        t = static_authority("transpiration", F_MAX / 16, naca)[0]
+        res["thickness"].append({"naca": naca, "exact": e, "transpiration": t})
+    res["seconds"] = time.perf_counter() - t0
+    return res
+
+
+def _pct(a, b):
+    return 100.0 * (a / b - 1.0)
+
+
+def write_page(res: dict) -> str:
+    F = res["forces"]
+    lines = [
+        "# The transpiration engine against the exact engine",
+        "",
+        "Written by `python scripts/transpiration_error.py` (numbers in docs/transpiration.json;"
+        f' {res["seconds"]:.0f} s on 2 cores). `fidelity="transpiration"`'
+        " (:mod:`flutter_env.models.unsteady.transpiration`) keeps the undeformed contour and puts"
+        " the segment's deformation into the wall condition (the moved panels' turned normals and"
+        ' the wall\'s velocity) and the pressure (the turned normals); `"exact"` moves the panels.'
+        " Every row is the v1 configuration (NACA 0012, the segment over x/c = 0.85-1 of both"
+        " surfaces); F is the force per point, F_max = 0.25 the v1 default.",
+        "",
+        "Targets (the fixed-geometry issue): authority within 1 % at F_max/4 and 3 % at F_max; the"
+        " uncontrolled cycle within 1 %; episode gains within 3 % or 0.003.",
+        "",
+        "## 1. Static authority (airfoil held at 3°, a held push)",
+        "",
+        "| F | ΔC_L exact | ΔC_L transp. | error | ΔC_M exact | ΔC_M transp. | error |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in res["static"]:
+        (le, me), (lt, mt) = r["exact"], r["transpiration"]
+        cells = [f"{le:.5f}", f"{lt:.5f}", f"{_pct(lt, le):+.1f} %", f"{me:.5f}", f"{mt:.5f}", f"{_pct(mt, me):+.1f} %"]
+        lines.append(f"| {r['F']:g} | " + " | ".join(cells) + " |")
+    lines += [
+        "",
+        f"## 2. Harmonic authority at the flutter frequency (ω_F = {res['omega']:.4f})",
+        "",
+        "First harmonic of C_L and C_M per unit of the force's sin(ω_F t), magnitude and phase"
+        " (deg, against the force); the error is |H_t - H_e|/|H_e|.",
+        "",
+        "| F | C_L exact | C_L transp. | error | C_M exact | C_M transp. | error |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in res["harmonic"]:
+        cells = []
+        for key in ("CL", "CM"):
+            he = complex(*r["exact"][key])
+            ht = complex(*r["transpiration"][key])
+            cells += [
+                f"{abs(he):.5f} ∠{math.degrees(np.angle(he)):.1f}°",
+                f"{abs(ht):.5f} ∠{math.degrees(np.angle(ht)):.1f}°",
+                f"{100 * abs(ht - he) / abs(he):.1f} %",
+            ]
+        lines.append(f"| {r['F']:g} | " + " | ".join(cells) + " |")
+    ce, ct = res["cycle"]["exact"], res["cycle"]["transpiration"]
+    lines += [
+        "",
+        "## 3. The uncontrolled limit cycle (AirfoilFlutterForcing-v1 at U/U_F = 1.1)",
+        "",
+        "| | exact | transpiration | error |",
+        "|---|---|---|---|",
+        *[
+            f"| {label} | {ce[key]:.5f} | {ct[key]:.5f} | {_pct(ct[key], ce[key]):+.2f} % |"
+            for label, key in (
+                ("pitch amplitude (deg)", "pitch_amplitude_deg"),
+                ("frequency", "frequency"),
+                ("mean lift", "mean_lift"),
+                ("static lift L0", "lift_eq"),
+            )
+        ],
+        "",
+        "## 4. Episodes on AirfoilFlutterForcing-v1 (400 steps, seeds " + ", ".join(str(s) for s in res["seeds"]) + ")",
+        "",
+        "Mean lift gain per episode, averaged over the seeds; the PPO agent is the shipped one"
+        " (trained at F_max = 0.25 on the exact engine), at other F_max its actions scale with it.",
+        "",
+        "| F_max | policy | exact | transpiration | error | terminations (transp.) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in res["episodes"]:
+        ge, gt = r["exact"]["mean_gain"], r["transpiration"]["mean_gain"]
+        pol = "PPO (shipped)" if r["policy"].startswith("ppo") else r["policy"]
+        term = ", ".join(r["transpiration"]["terminations"]) or "none"
+        lines.append(
+            f"| {r['F']:g} | {pol} | {ge:+.5f} | {gt:+.5f} | {gt - ge:+.5f} ({_pct(gt, ge):+.1f} %) | {term} |"
+        )
+    lines += [
+        "",
+        "## 5. Why: the error is first order in the deformation times the thickness",
+        "",
+        f"Static authority at F = {F[-1] / 16:g} (a deflection of about 0.002 b):",
+        "",
+        "| section | ΔC_L exact | ΔC_L transp. | error |",
+        "|---|---|---|---|",
+    ]
+    for r in res["thickness"]:
+        lines.append(
+            f"| NACA {r['naca']} | {r['exact']:.5f} | {r['transpiration']:.5f} |"
+            f" {_pct(r['transpiration'], r['exact']):+.1f} % |"
+        )
+    lines += [
+        "",
+        "The static error does not shrink with the force (rows 1 and 5: the same percentage from"
+        " F_max/16 to F_max) and does not change with the panels (measured separately: 15.2 % at"
+        " 120 and at 240 panels), so it is not the first-order model's neglected second order: it"
+        " is a first-order term the turned-normal condition leaves out, and it is proportional to"
+        " the section's thickness (about three times larger on NACA 0012 than on NACA 0004, as the"
+        " flap's was: docs/flap_design/fidelity.md). The displaced wall samples the flow's gradient"
+        " across the thin trailing-edge region, where the two surfaces' sheets are a thickness"
+        " apart; the condition at the undeformed wall does not. The continuum correction for it,"
+        " the transpiration velocity d(U_t δn)/ds instead of U_t dδn/ds, was tried and measured: it"
+        " moved the NACA 0012 error from +15 % to +24 % (it has the wrong sign for this discrete"
+        " system; a factor of -1.45 on it would cancel the error, which is a fit, not a model), so"
+        " it is not in the engine.",
+        "",
+        "**Verdict.** The transpiration engine is the first-order model it is meant to be (its"
+        " compiled kernel equals its dense step to rounding; tests/test_transpiration.py), and on"
+        " thin sections it is within a few per cent of the exact engine; on the v1 NACA 0012"
+        " section its actuator authority is about 15 % high, which misses the 1 % / 3 % targets."
+        " The v1 ids keep the exact engine as their default. What would meet the targets: the"
+        " exact discrete system linearised about the undeformed contour (the first-order change of"
+        " the moved rows and columns of the panel matrix, of the wake slots' influence at the"
+        " moved collocation points and of the node potentials, per unit displacement of each"
+        " point: four real degrees of freedom for the v1 segment, so a handful of precomputed"
+        " sensitivity matrices and one more product per substep), or the exact engine itself.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--replot", action="store_true", help="write the page from docs/transpiration.json")
+    args = ap.parse_args(argv)
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    if args.replot:
+        with open(OUT_JSON) as f:
+            res = json.load(f)
+    else:
+        res = measure()
+        with open(OUT_JSON, "w") as f:
+            json.dump(res, f, indent=1)
+    with open(OUT_MD, "w") as f:
+        f.write(write_page(res))
+    print(f"wrote {os.path.relpath(OUT_MD, ROOT)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

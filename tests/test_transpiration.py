@@ -1,0 +1,184 @@
+"""The transpiration fidelity of the unsteady model (flutter_env.models.unsteady.transpiration):
+its compiled kernel against its dense step, its agreement with the exact (moved-panel) path
+in the limits where first order must hold, its range check, and the envs' keyword."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import flutter_env  # noqa: F401
+from flutter_env.aero.inflow import Gust
+from flutter_env.envs.v1.config import v1_config
+from flutter_env.models import ConfigError, FlutterConfig, FlutterModel
+from flutter_env.models.unsteady import fast as uf
+from flutter_env.models.unsteady.transpiration import MAX_ROTATION, moved_panels, panel_rotations
+from flutter_env.structure import segment_airfoil
+
+EPS = float(np.finfo(float).eps)
+
+
+def _fixed(naca="0012", fidelity="transpiration", **kw):
+    """The v1 segment on the airfoil held at 3° (no section motion): the flow's own response."""
+    base = v1_config(**kw)
+    af, moving = segment_airfoil(naca, chord=2.0, n_panels=120)
+    return base.replace(
+        airfoil=af,
+        moving_nodes=moving,
+        structure="segment",
+        section=None,
+        U_star=None,
+        alpha=0.05236,
+        fidelity=fidelity,
+    )
+
+
+def _lift_scale(model):
+    """The size of the terms the pressure integral sums: ρ Σ ℓ (4|φ|/Δt + U²) (tests/rounding.py)."""
+    z = model.base_nodes
+    phi = np.abs(model.flow.state.phi_hist[0]).max()
+    return float(model.config.rho * np.abs(np.diff(z)).sum() * (4 * phi / model.config.dt + model.config.U_inf**2))
+
+
+@pytest.mark.parametrize("gust", [None, Gust.sine(0.02, 0.3)])
+def test_compiled_transpiration_equals_its_dense_step(gust):
+    """The compiled kernel and the numpy step (UnsteadyFlow.step with panel_rotation) of the
+    same first-order model: the same arithmetic in another order, so equal to rounding."""
+    steps = 150
+    cfg = v1_config(fidelity="transpiration", gust=gust)
+    a, b = FlutterModel(cfg), FlutterModel(cfg)
+    for m in (a, b):
+        m.reset(perturbation=0.002, section_state=(0.0, np.radians(3.0) + 0.03, 0.0, 0.0))
+    assert a.compiled
+    force = np.full(a.k, -0.1j)
+    ra = a.advance(steps, damping=0.5, force=force)
+    rb = b.advance_dense(steps, damping=0.5, force=force)
+    assert ra.status == rb.status == "ok"
+    tol = 10 * EPS * steps
+    assert np.max(np.abs(ra.lift - rb.lift)) <= tol * _lift_scale(b)
+    assert np.max(np.abs(ra.xi - rb.xi)) <= tol * np.abs(rb.xi).max()
+    assert np.max(np.abs(ra.q - rb.q)) <= tol * (1 + np.abs(rb.q).max())
+    # the contour never moved: the flow state keeps the undeformed nodes
+    np.testing.assert_array_equal(b.flow.state.nodes, b.base_nodes)
+    assert np.ptp(rb.q[:, 1]) > 1e-3 and np.abs(rb.xi - b.xi_star).max() > 1e-3
+
+
+def _static_authority(cfg, F):
+    """ΔC_L of a held push F per point (-y), each fidelity against its own F = 0 (the aerodynamic
+    load alone deflects the segment a little)."""
+    out = []
+    for f in (0.0, F):
+        m = FlutterModel(cfg)
+        r = m.advance(600, force=np.full(m.k, -1j * f), damping=np.full(m.k, 10.0))
+        assert r.status == "ok"
+        out.append(r.lift[-50:].mean())
+    return out[1] - out[0]
+
+
+def test_first_order_error_shrinks_with_the_thickness():
+    """Transpiration samples the flow at the undeformed wall; what it leaves out is first order
+    in the deformation times the local thickness (measured: the static authority's error is
+    proportional to the thickness and independent of the force). So on a thin section the two
+    paths agree to within a few per cent, and on NACA 0012 the error is about three times the
+    NACA 0004 one (docs/benchmarks.md)."""
+    err = {}
+    for naca in ("0004", "0012"):
+        exact = _static_authority(_fixed(naca, "exact"), 0.016)
+        trans = _static_authority(_fixed(naca, "transpiration"), 0.016)
+        err[naca] = trans / exact - 1.0
+    assert 0.0 < err["0004"] < 0.08
+    assert 2.0 < err["0012"] / err["0004"] < 4.0
+
+
+def test_panel_rotation_beyond_the_range_stops_with_a_message():
+    """A deformation beyond the first-order range is an error naming the limit and pointing at
+    the exact engine, in the dense step, the compiled run and the env alike."""
+    cfg = _fixed("0012", "transpiration")
+    for dense in (False, True):
+        m = FlutterModel(cfg)
+        force = np.full(m.k, -1.0j)
+        r = m.advance_dense(300, force=force) if dense else m.advance(300, force=force)
+        assert r.status == "failed" and r.reason == "transpiration_range"
+        assert "MAX_ROTATION" in r.message and 'fidelity="exact"' in r.message
+        rot = panel_rotations(m.base_nodes, m.nodes_for(m.state.xi))
+        assert np.abs(rot).max() <= MAX_ROTATION  # the state kept is the last within range
+    env = gym.make("AirfoilFlutterForcing-v1", fidelity="transpiration", F_max=1.0, observation_limit=1e3)
+    env.reset(seed=0)
+    for _ in range(50):
+        _, _, term, _, info = env.step(np.array([1.0], dtype=np.float32))
+        if term:
+            break
+    assert term and info["termination_reason"] == "transpiration_range"
+    assert "fidelity=" in info["termination_message"]
+
+
+def test_moved_panels_are_those_the_points_touch():
+    m = FlutterModel(v1_config(fidelity="transpiration"))
+    R = moved_panels(m)
+    z = m.nodes_for(m.xi_star + 0.01)
+    turned = np.flatnonzero(np.abs(panel_rotations(m.base_nodes, z)) > 1e-12)
+    assert set(turned) <= set(R) and len(turned) > 0
+    assert np.all(np.diff(R) > 0)
+
+
+def test_fidelity_is_checked():
+    with pytest.raises(ConfigError, match="fidelity must be one of"):
+        v1_config(fidelity="first_order")
+    with pytest.raises(ConfigError, match='needs aero="unsteady"'):
+        FlutterConfig(fidelity="transpiration")
+    with pytest.raises(ValueError, match="fidelity"):
+        gym.make("AirfoilFlutter-v1", fidelity="fast")
+    with pytest.raises(ValueError, match="the env's own argument"):
+        gym.make("AirfoilFlutter-v1", model_options={"fidelity": "transpiration"})
+    # the v1 ids keep the exact path (their agents and recorded evaluations)
+    assert gym.make("AirfoilFlutterForcing-v1").unwrapped.config.fidelity == "exact"
+
+
+def test_vector_env_equals_single_envs_on_transpiration():
+    N, steps = 3, 10
+    kw = {"fidelity": "transpiration", "gust": "von_karman"}
+    venv = gym.make_vec("AirfoilFlutterForcing-v1", num_envs=N, vectorization_mode="vector_entry_point", **kw)
+    singles = [gym.make("AirfoilFlutterForcing-v1", **kw) for _ in range(N)]
+    obs_v, _ = venv.reset(seed=3)
+    obs_s = [e.reset(seed=3 + j)[0] for j, e in enumerate(singles)]
+    np.testing.assert_array_equal(obs_v, np.array(obs_s))
+    rng = np.random.default_rng(1)
+    for _ in range(steps):
+        a = (0.5 * rng.uniform(-1, 1, size=(N, 1))).astype(np.float32)
+        ov, rv, tv, _, iv = venv.step(a)
+        for j, e in enumerate(singles):
+            o, r, t, _, info = e.step(a[j])
+            np.testing.assert_allclose(ov[j], o, rtol=0, atol=1e-6)
+            assert abs(rv[j] - r) <= 1e-12 * max(1.0, abs(info["lift"]))
+            assert tv[j] == t
+    venv.close()
+    assert isinstance(singles[0].unwrapped._batch.run.kernel, type(uf.advance_transpiration))
+
+
+_ONLY_ITS_FAMILY = r"""
+import json, gymnasium as gym, numpy as np
+import flutter_env
+from flutter_env.models.quasi_steady import stepper
+from flutter_env.models.unsteady import kernel, kernel_transpiration
+env = gym.make("AirfoilFlutterForcing-v1", fidelity="transpiration")
+env.reset(seed=0)
+env.step(np.array([0.5], dtype=np.float32))
+print(json.dumps({"quasi_steady": len(stepper.advance.signatures), "exact": len(kernel.advance_unsteady.signatures),
+                  "transpiration": len(kernel_transpiration.advance_transpiration.signatures)}))
+"""
+
+
+def test_a_transpiration_env_loads_only_its_kernel_family():
+    """Cold start: the transpiration env compiles (or loads) its own kernel, not the exact
+    unsteady kernel nor the quasi-steady stepper."""
+    env = dict(os.environ, PYTHONWARNINGS="ignore")
+    p = subprocess.run([sys.executable, "-c", _ONLY_ITS_FAMILY], env=env, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    loaded = json.loads(p.stdout.strip().splitlines()[-1])
+    assert loaded == {"quasi_steady": 0, "exact": 0, "transpiration": 1}
