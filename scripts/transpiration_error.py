@@ -17,7 +17,8 @@ F_max (F_max = 0.25 per point, the v1 default):
 4. 400-step episodes of AirfoilFlutterForcing-v1 (seeds 0-2, one batched vector env per
    engine) under the shipped PPO agent and under the best constant (a full push): the mean
    lift gain;
-5. the static authority's error on NACA 0004 and on NACA 0012 at F_max/16: the reason.
+5. the static authority at F_max/16 on NACA 0004 and 0012, with the segment's patch refined
+   (``half_width`` 3, 6, 12) and with the turned normals alone (the ablation): the reason.
 """
 
 from __future__ import annotations
@@ -44,12 +45,13 @@ SEEDS = (0, 1, 2)
 FIDELITIES = ("exact", "transpiration")
 
 
-def _fixed_config(fidelity, naca="0012"):
+def _fixed_config(fidelity, naca="0012", half_width=3):
     from flutter_env.envs.v1.config import DEFAULT_ALPHA0, v1_config
-    from flutter_env.structure import segment_airfoil
+    from flutter_env.structure import TrailingEdgeSegment, segment_airfoil
 
-    base = v1_config()
-    af, moving = segment_airfoil(naca, chord=2.0, n_panels=120)
+    seg = TrailingEdgeSegment(half_width=half_width)
+    base = v1_config(segment=seg)
+    af, moving = segment_airfoil(naca, chord=2.0, n_panels=120, segment=seg)
     return base.replace(
         airfoil=af,
         moving_nodes=moving,
@@ -61,12 +63,13 @@ def _fixed_config(fidelity, naca="0012"):
     )
 
 
-def static_authority(fidelity, F, naca="0012", steps=800):
+def static_authority(fidelity, F, naca="0012", steps=800, form="first_order", half_width=3):
     from flutter_env.models import FlutterModel
 
     out = []
     for f in (0.0, F):
-        m = FlutterModel(_fixed_config(fidelity, naca))
+        m = FlutterModel(_fixed_config(fidelity, naca, half_width))
+        m.transpiration_form = form
         r = m.advance(steps, force=np.full(m.k, -1j * f), damping=np.full(m.k, 10.0))
         if r.status != "ok":
             raise RuntimeError(f"static run {fidelity} F = {f}: {r.message}")
@@ -152,9 +155,15 @@ def measure() -> dict:
         print(f"F = {F:g} done ({time.perf_counter() - t0:.0f} s)", flush=True)
     res["thickness"] = []
     for naca in ("0004", "0012"):
-        e = static_authority("exact", F_MAX / 16, naca)[0]
-        t = static_authority("transpiration", F_MAX / 16, naca)[0]
-        res["thickness"].append({"naca": naca, "exact": e, "transpiration": t})
+        for hw in (3, 6, 12) if naca == "0012" else (3,):
+            row = {"naca": naca, "half_width": hw}
+            row["exact"] = static_authority("exact", F_MAX / 16, naca, half_width=hw)[0]
+            row["transpiration"] = static_authority("transpiration", F_MAX / 16, naca, half_width=hw)[0]
+            row["turned_normal"] = static_authority(
+                "transpiration", F_MAX / 16, naca, form="turned_normal", half_width=hw
+            )[0]
+            res["thickness"].append(row)
+    res["static_turned_normal"] = [static_authority("transpiration", F, form="turned_normal") for F in FORCES]
     res["seconds"] = time.perf_counter() - t0
     return res
 
@@ -171,8 +180,9 @@ def write_page(res: dict) -> str:
         "Written by `python scripts/transpiration_error.py` (numbers in docs/transpiration.json;"
         f' {res["seconds"]:.0f} s on 2 cores). `fidelity="transpiration"`'
         " (:mod:`flutter_env.models.unsteady.transpiration`) keeps the undeformed contour and puts"
-        " the segment's deformation into the wall condition (the moved panels' turned normals and"
-        ' the wall\'s velocity) and the pressure (the turned normals); `"exact"` moves the panels.'
+        " the segment's deformation into the wall condition (the moved panels' turned normals, the"
+        " wall's velocity and the first-order transpiration velocity) and the pressure (the turned"
+        ' normals); `"exact"` moves the panels.'
         " Every row is the v1 configuration (NACA 0012, the segment over x/c = 0.85-1 of both"
         " surfaces); F is the force per point, F_max = 0.25 the v1 default.",
         "",
@@ -181,12 +191,15 @@ def write_page(res: dict) -> str:
         "",
         "## 1. Static authority (airfoil held at 3°, a held push)",
         "",
-        "| F | ΔC_L exact | ΔC_L transp. | error | ΔC_M exact | ΔC_M transp. | error |",
-        "|---|---|---|---|---|---|---|",
+        "The last column: the turned normals alone (no transpiration velocity; the ablation).",
+        "",
+        "| F | ΔC_L exact | ΔC_L transp. | error | ΔC_M exact | ΔC_M transp. | error | ΔC_L turned normal |",
+        "|---|---|---|---|---|---|---|---|",
     ]
-    for r in res["static"]:
+    for r, tn in zip(res["static"], res["static_turned_normal"], strict=True):
         (le, me), (lt, mt) = r["exact"], r["transpiration"]
         cells = [f"{le:.5f}", f"{lt:.5f}", f"{_pct(lt, le):+.1f} %", f"{me:.5f}", f"{mt:.5f}", f"{_pct(mt, me):+.1f} %"]
+        cells.append(f"{tn[0]:.5f} ({_pct(tn[0], le):+.1f} %)")
         lines.append(f"| {r['F']:g} | " + " | ".join(cells) + " |")
     lines += [
         "",
@@ -243,43 +256,56 @@ def write_page(res: dict) -> str:
         )
     lines += [
         "",
-        "## 5. Why: the error is first order in the deformation times the thickness",
+        "## 5. Why: a thick section, and three panels per side of the segment",
         "",
-        f"Static authority at F = {F[-1] / 16:g} (a deflection of about 0.002 b):",
+        f"Static authority at F = {F[-1] / 16:g} (a deflection of about 0.002 b); `half_width` is the"
+        " number of panels per side of each point's hat (the v1 segment has 3; refining it refines"
+        " the patch the segment spans):",
         "",
-        "| section | ΔC_L exact | ΔC_L transp. | error |",
-        "|---|---|---|---|",
+        "| section | half_width | ΔC_L exact | first order | error | turned normal | error |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in res["thickness"]:
         lines.append(
-            f"| NACA {r['naca']} | {r['exact']:.5f} | {r['transpiration']:.5f} |"
-            f" {_pct(r['transpiration'], r['exact']):+.1f} % |"
+            f"| NACA {r['naca']} | {r['half_width']} | {r['exact']:.5f} | {r['transpiration']:.5f} |"
+            f" {_pct(r['transpiration'], r['exact']):+.1f} % | {r['turned_normal']:.5f} |"
+            f" {_pct(r['turned_normal'], r['exact']):+.1f} % |"
         )
+    errs = [abs(_pct(r["transpiration"][0], r["exact"][0])) for r in res["static"]]
+    errs += [abs(_pct(r["transpiration"][1], r["exact"][1])) for r in res["static"]]
+    lo_err, hi_err = min(errs), max(errs)
+    n_ok = 0
+    for r in res["episodes"]:
+        ge, gt = r["exact"]["mean_gain"], r["transpiration"]["mean_gain"]
+        n_ok += abs(gt - ge) <= max(0.003, 0.03 * abs(ge))
     lines += [
         "",
-        "The static error does not shrink with the force (rows 1 and 5: the same percentage from"
-        " F_max/16 to F_max) and does not change with the panels (measured separately: 15.2 % at"
-        " 120 and at 240 panels), so it is not the first-order model's neglected second order: it"
-        " is a first-order term the turned-normal condition leaves out, and it is proportional to"
-        " the section's thickness (about three times larger on NACA 0012 than on NACA 0004, as the"
-        " flap's was: docs/flap_design/fidelity.md). The displaced wall samples the flow's gradient"
-        " across the thin trailing-edge region, where the two surfaces' sheets are a thickness"
-        " apart; the condition at the undeformed wall does not. The continuum correction for it,"
-        " the transpiration velocity d(U_t δn)/ds instead of U_t dδn/ds, was tried and measured: it"
-        " moved the NACA 0012 error from +15 % to +24 % (it has the wrong sign for this discrete"
-        " system; a factor of -1.45 on it would cancel the error, which is a fit, not a model), so"
-        " it is not in the engine.",
+        "Turning the normals alone leaves the wall condition meeting the onset flow's tangential"
+        " velocity (U∞ and the rigid motion), where the displaced wall meets the fluid's own surface"
+        " speed U_t, and leaves out the displaced wall's sampling of the flow's gradient. On a thin"
+        " section the two coincide (thin-airfoil theory); on NACA 0012 near its trailing edge U_t is"
+        " about 15 % below U∞, and that is the turned normals' error: independent of the force and"
+        " of the panels, proportional to the thickness (three times NACA 0004's, as the flap's was:"
+        " docs/flap_design/fidelity.md). The engine's condition is the first-order transpiration"
+        " velocity d(U_t δn)/ds (U_t the undeformed body's surface speed in the step's flow, δn the"
+        " nodes' normal displacement, differenced node to node): derived, not fitted. What is left"
+        " is its discretisation on the segment's coarse patch: it halves as the patch is refined"
+        " (the half_width rows) while the exact engine moves by 0.6 %, and it grows with the"
+        " force (rows 1-2: the patch's panels turn by up to 0.35 rad at F_max, past where the"
+        " first order holds on a panel this long).",
         "",
         "**Verdict.** The transpiration engine is the first-order model it is meant to be (its"
-        " compiled kernel equals its dense step to rounding; tests/test_transpiration.py), and on"
-        " thin sections it is within a few per cent of the exact engine; on the v1 NACA 0012"
-        " section its actuator authority is about 15 % high, which misses the 1 % / 3 % targets."
-        " The v1 ids keep the exact engine as their default. What would meet the targets: the"
-        " exact discrete system linearised about the undeformed contour (the first-order change of"
-        " the moved rows and columns of the panel matrix, of the wake slots' influence at the"
-        " moved collocation points and of the node potentials, per unit displacement of each"
-        " point: four real degrees of freedom for the v1 segment, so a handful of precomputed"
-        " sensitivity matrices and one more product per substep), or the exact engine itself.",
+        " compiled kernel equals its dense step to rounding; tests/test_transpiration.py), and it"
+        " holds the uncontrolled cycle within the 1 % target; on the v1 segment (three panels per"
+        f" side on a 12 % section) its actuator authority is {lo_err:.0f}-{hi_err:.0f} % high, which misses"
+        " the 1 % / 3 % targets; the episode gains are within the 3 % / 0.003 target in"
+        f" {n_ok} of {len(res['episodes'])} rows (section 4). The v1 ids keep the exact engine as their"
+        " default. What would meet the targets: a finer segment patch (half_width 12: 2 % at"
+        " small force, a contour of 138 panels instead of 102, about 1.8× the cost per substep),"
+        " or the exact discrete system linearised about the undeformed contour (the first-order"
+        " change of the moved rows and columns of the panel matrix and of the node potentials per"
+        " unit displacement of each point: four real degrees of freedom for the v1 segment), or"
+        " the exact engine itself.",
         "",
     ]
     return "\n".join(lines)

@@ -19,15 +19,16 @@ from flutter_env.envs.v1.config import v1_config
 from flutter_env.models import ConfigError, FlutterConfig, FlutterModel
 from flutter_env.models.unsteady import fast as uf
 from flutter_env.models.unsteady.transpiration import MAX_ROTATION, moved_panels, panel_rotations
-from flutter_env.structure import segment_airfoil
+from flutter_env.structure import TrailingEdgeSegment, segment_airfoil
 
 EPS = float(np.finfo(float).eps)
 
 
-def _fixed(naca="0012", fidelity="transpiration", **kw):
+def _fixed(naca="0012", fidelity="transpiration", half_width=3):
     """The v1 segment on the airfoil held at 3° (no section motion): the flow's own response."""
-    base = v1_config(**kw)
-    af, moving = segment_airfoil(naca, chord=2.0, n_panels=120)
+    seg = TrailingEdgeSegment(half_width=half_width)
+    base = v1_config(segment=seg)
+    af, moving = segment_airfoil(naca, chord=2.0, n_panels=120, segment=seg)
     return base.replace(
         airfoil=af,
         moving_nodes=moving,
@@ -69,31 +70,43 @@ def test_compiled_transpiration_equals_its_dense_step(gust):
     assert np.ptp(rb.q[:, 1]) > 1e-3 and np.abs(rb.xi - b.xi_star).max() > 1e-3
 
 
-def _static_authority(cfg, F):
+def _static_authority(cfg, F, form="first_order"):
     """ΔC_L of a held push F per point (-y), each fidelity against its own F = 0 (the aerodynamic
     load alone deflects the segment a little)."""
     out = []
     for f in (0.0, F):
         m = FlutterModel(cfg)
+        m.transpiration_form = form
         r = m.advance(600, force=np.full(m.k, -1j * f), damping=np.full(m.k, 10.0))
         assert r.status == "ok"
         out.append(r.lift[-50:].mean())
     return out[1] - out[0]
 
 
-def test_first_order_error_shrinks_with_the_thickness():
-    """Transpiration samples the flow at the undeformed wall; what it leaves out is first order
-    in the deformation times the local thickness (measured: the static authority's error is
-    proportional to the thickness and independent of the force). So on a thin section the two
-    paths agree to within a few per cent, and on NACA 0012 the error is about three times the
-    NACA 0004 one (docs/benchmarks.md)."""
+def test_turned_normals_alone_miss_the_surface_speed_by_the_thickness():
+    """The turned normals alone meet the onset's tangential velocity where the displaced wall
+    meets the fluid's surface speed, about 15 % below U∞ near NACA 0012's trailing edge: an
+    error of the authority proportional to the thickness (NACA 0004: a third of it)."""
     err = {}
     for naca in ("0004", "0012"):
         exact = _static_authority(_fixed(naca, "exact"), 0.016)
-        trans = _static_authority(_fixed(naca, "transpiration"), 0.016)
-        err[naca] = trans / exact - 1.0
-    assert 0.0 < err["0004"] < 0.08
-    assert 2.0 < err["0012"] / err["0004"] < 4.0
+        err[naca] = _static_authority(_fixed(naca), 0.016, form="turned_normal") / exact - 1.0
+    assert 0.1 < err["0012"] < 0.2
+    assert 2.5 < err["0012"] / err["0004"] < 3.5
+
+
+def test_first_order_transpiration_converges_to_the_exact_engine():
+    """With the transpiration velocity d(U_t δn)/ds the error left is the discretisation on the
+    segment's patch: it is a third of the turned normals' on the v1 patch and shrinks when the
+    patch is refined (half_width 3 -> 6), while the exact engine itself moves by under 1 %."""
+    exact3 = _static_authority(_fixed("0012", "exact"), 0.016)
+    exact6 = _static_authority(_fixed("0012", "exact", half_width=6), 0.016)
+    err3 = _static_authority(_fixed("0012"), 0.016) / exact3 - 1.0
+    err6 = _static_authority(_fixed("0012", half_width=6), 0.016) / exact6 - 1.0
+    naive3 = _static_authority(_fixed("0012"), 0.016, form="turned_normal") / exact3 - 1.0
+    assert abs(exact6 / exact3 - 1.0) < 0.01
+    assert 0.0 < err3 < 0.5 * naive3
+    assert 0.0 < err6 < 0.75 * err3
 
 
 def test_panel_rotation_beyond_the_range_stops_with_a_message():

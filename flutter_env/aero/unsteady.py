@@ -350,7 +350,9 @@ class UnsteadyFlow:
             return st.wake_vertices + (st.nodes[0] - self.base[0])
         return self._to_body(st.wake_vertices, st.kin)
 
-    def step(self, kinematics: Kinematics, nodes=None, node_velocity=None, panel_rotation=None) -> UnsteadyStep:
+    def step(
+        self, kinematics: Kinematics, nodes=None, node_velocity=None, panel_rotation=None, node_offset=None
+    ) -> UnsteadyStep:
         """Advance to t + Δt with the body at ``kinematics`` (and, for a
         deforming body, its nodes at ``nodes`` with body-frame velocities
         ``node_velocity``, complex (n+1,)).
@@ -361,6 +363,16 @@ class UnsteadyFlow:
         condition meets the onset flow and where the pressure acts (first order in the
         angles: the matrix of the fixed contour is kept); ``node_velocity`` is the wall's
         motion at the fixed nodes.
+
+        ``node_offset`` (real (n+1,), with ``panel_rotation``): each node's outward normal
+        displacement δn. The turned normal alone meets the onset flow's tangential velocity
+        W_t, where the displaced wall meets the fluid's own, U_t (on a thick section near its
+        trailing edge about 15 % below U∞ on NACA 0012). With it the wall condition asks for
+        the first-order transpiration velocity d(U_t δn)/ds at the fixed wall (the turned
+        normal, and the displaced wall's sampling of the flow's gradient, δn ∂u_n/∂n =
+        -δn ∂U_t/∂s by continuity), less the W_t dδn/ds the turned normal already gives; U_t
+        is the undeformed body's surface speed relative to it in this step's flow (its base
+        flow: the same onset, wake and gust), differenced node to node (flux form).
         """
         cfg = self.config
         old = self.state
@@ -380,6 +392,11 @@ class UnsteadyFlow:
                     "condition's range; use nodes for larger deformations)"
                 )
             turn = np.exp(1j * rot)
+        offset = None
+        if node_offset is not None:
+            offset = np.asarray(node_offset, dtype=float)
+            if turn is None or offset.shape != z.shape or not np.all(np.isfinite(offset)):
+                raise FlowError(f"node_offset must be {z.size} finite distances, given with panel_rotation")
         kin = kinematics
         for name in ("alpha", "h", "alpha_dot", "h_dot"):
             v = getattr(kin, name)
@@ -394,7 +411,15 @@ class UnsteadyFlow:
         I_rel = old.I_released + old.G_released * cfg.U_inf * dt + released * self._wake_end_inertial(old, kin)
         # 2. the wall condition, the unsteady Kutta condition and Kelvin's theorem
         t_new = (old.n + 1) * dt  # the gust's clock: the step count, as the compiled path reads it
-        gamma, s0, Q, verts = self._solve(z, vz, kin, verts, G, old.circulation, m, t_new, turn)
+        surface = None
+        if offset is not None:  # the undeformed body's surface speed in this step's flow (its base flow)
+            g0, s00, _, v0 = self._solve(z, np.zeros_like(vz), kin, verts, G, old.circulation, m, t_new)
+            G0 = G.copy()
+            A0, B0 = self._ends(v0, z[0])
+            G0[0] = s00 * abs(B0[0] - A0[0])
+            phi0 = self._node_potential(None, z, g0, kin, v0, G0, 0.0, m)
+            surface = (rot, offset, surface_speed(z, phi0, kin, self.z_ref))
+        gamma, s0, Q, verts = self._solve(z, vz, kin, verts, G, old.circulation, m, t_new, turn, surface)
         G = G.copy()
         A, B = self._ends(verts, z[0])
         G[0] = s0 * abs(B[0] - A[0])
@@ -605,7 +630,7 @@ class UnsteadyFlow:
         w = panel_gust(self.gust, self._to_inertial(z, kin).real, t, self.config.U_inf)
         return 1j * w * np.exp(1j * kin.alpha)
 
-    def _solve(self, z, vz, kin, verts, G, circ_old, m=None, t=0.0, turn=None):
+    def _solve(self, z, vz, kin, verts, G, circ_old, m=None, t=0.0, turn=None, surface=None):
         """γ, s₀, Q and the wake vertices (element 0 attached to the trailing edge); ``turn``
         (e^{iθ} per panel) turns the normals the onset and the wall's velocity meet."""
         cfg = self.config
@@ -627,6 +652,14 @@ class UnsteadyFlow:
         A, B = self._ends(verts, z[0])
         Kw = self._wake_normal_influence(z, zc, e, A, B)  # (n, N_w): Im(e_l V) per unit circulation
         e_wall = e if turn is None else e * turn  # transpiration: the deformed wall's direction
+        if surface is not None:  # the first-order transpiration velocity (step's docstring)
+            theta, dn, U = surface
+            U_node = np.empty(z.size)
+            U_node[1:-1] = 0.5 * (U[:-1] + U[1:])
+            U_node[0], U_node[-1] = U[0], U[-1]
+            W_t = (np.conj(u_extra) * e).real
+            v_extra = np.diff(U_node * dn) / L - theta * W_t
+            u_extra = u_extra - v_extra * (1j * e_wall)
         rhs_t = -(e_wall * np.conj(u_extra)).imag - Kw[:, 1:] @ G[1:]
         if m is not None:  # the far wake, at the undeformed collocation points (far_wake module)
             rhs_t = rhs_t - self.far.coefficients["normal"] @ m
@@ -764,6 +797,18 @@ class UnsteadyFlow:
         M = -float(np.sum((np.conj(mid - self.z_ref) * (-p * n_out * L)).imag))
         self._last_speed2 = speed2
         return p, complex(F_body * rot), M
+
+
+def surface_speed(z, phi, kin: Kinematics, z_ref) -> np.ndarray:
+    """The fluid's tangential velocity along each panel of the contour z relative to the body
+    (the potential φ at the nodes, less the rigid motion's velocity)."""
+    d = np.diff(z)
+    L = np.abs(d)
+    e = d / L
+    mid = 0.5 * (z[:-1] + z[1:])
+    rot = np.exp(-1j * kin.alpha)
+    V = (-1j * kin.h_dot - 1j * kin.alpha_dot * (mid - z_ref) * rot) * np.conj(rot)  # body components
+    return np.diff(phi) / L - (np.conj(V) * e).real
 
 
 def _paths_cross_contour(p, q, z):

@@ -4,9 +4,11 @@ environments of one configuration over whole control steps. Its arrays and the f
 model are described in :mod:`flutter_env.models.unsteady.transpiration`, which builds them.
 
 Per substep and environment: the mechanics' predictor (as the exact path's), the moved
-panels' directions (the wall condition's and the pressure's normals), the right-hand side
-with the fixed wake influences, then γ = B_u b, φ = Q γ + … as one product of each fixed
-matrix per block of environments; the loads on the fixed panels with the turned normals,
+panels' directions (the wall condition's and the pressure's normals), the base flow's
+right-hand side with the fixed wake influences, then γ0 = B_u b0 for the block, the base
+flow's surface speed on the moved panels and their rows' change (the turned normal, the
+wall's velocity, the transpiration velocity), γ = γ0 + B_u[:, R] Δb, and φ = Q γ + … for the
+block; the loads on the fixed panels with the turned normals,
 the points' loads on the deformed contour, the section's corrector. No matrix changes, so
 there is no update to refuse and no fallback.
 """
@@ -88,6 +90,13 @@ def advance_transpiration(
         nb = e1 - e0
         nodes = np.empty((nb, n1), dtype=np.complex128)
         ed = np.empty((nb, rp), dtype=np.complex128)  # the moved panels' deformed directions
+        th = np.empty((nb, rp))  # their turns (rad)
+        W0R = np.empty((nb, rp), dtype=np.complex128)  # the base flow's onset on them
+        WfR = np.empty((nb, rp), dtype=np.complex128)  # and the deformed wall's (its velocity, the source)
+        phb = np.empty(n1)  # the base flow's node potentials (the moved panels' nodes)
+        U0 = np.empty(rp)
+        flux = np.zeros(n1)
+        G0 = np.empty(NW)
         Bb = np.empty((nb, n1))
         Yb = np.empty((n1, nb))
         Gam = np.empty((nb, n1))
@@ -173,7 +182,8 @@ def advance_transpiration(
                     ee = d / abs(d)
                     ed[b, j] = ee
                     turn = ee * np.conj(g.e0[kk])
-                    ang = abs(np.arctan2(turn.imag, turn.real))
+                    th[b, j] = np.arctan2(turn.imag, turn.real)
+                    ang = abs(th[b, j])
                     if not ang <= worst:
                         worst = ang
                         wj = kk
@@ -203,26 +213,26 @@ def advance_transpiration(
                 gp = gust_par[e]
                 t_new = (nstep[e] + 1) * dt
                 rot_in = np.exp(-1j * a_new)
+                # the base flow's right-hand side (the undeformed wall at rest), and on the moved
+                # panels the deformed wall's onset (its velocity and the source added)
                 slot = 0
                 for l in range(n):
                     zc = g.zc0[l]
-                    if slot < rp and R[slot] == l:
-                        ee = ed[b, slot]
-                        vm = 0.5 * (vz[b, l] + vz[b, l + 1])
-                        slot += 1
-                    else:
-                        ee = g.e0[l]
-                        vm = 0.0j
-                    W = onset_at(onset0, qd_pred[b, 1], zc, g.z_ref) - vm
+                    W = onset_at(onset0, qd_pred[b, 1], zc, g.z_ref)
                     if gc != 0:  # the gust's mean over the (fixed) panel, in body components
                         Xa = (g.z_ref - 1j * q_new[b, 0] + (g.base[l] - g.z_ref) * rot_in).real
                         Xb = (g.z_ref - 1j * q_new[b, 0] + (g.base[l + 1] - g.z_ref) * rot_in).real
                         rec = gust_samples[e, : int(gp[6])]
                         wg = gust_mean(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], rec, Xa, Xb, t_new, g.U)
                         W = W + 1j * wg * rot
-                    if Qs != 0.0:
-                        W = W + (Qs / TWO_PI) / np.conj(zc - g.z_src)
-                    val = -(ee * np.conj(W)).imag
+                    if slot < rp and R[slot] == l:
+                        W0R[b, slot] = W
+                        Wf = W - 0.5 * (vz[b, l] + vz[b, l + 1])
+                        if Qs != 0.0:
+                            Wf = Wf + (Qs / TWO_PI) / np.conj(zc - g.z_src)
+                        WfR[b, slot] = Wf
+                        slot += 1
+                    val = -(g.e0[l] * np.conj(W)).imag
                     acc = 0.0
                     Kl = g.Kw[l]
                     for w in range(1, NW):
@@ -233,11 +243,69 @@ def advance_transpiration(
                 rhs[n] = circ[e] / g.ell0
             if not any_run:
                 break
-            # -- phase B: γ = B_u b for the block
+            # -- phase B: the base flow γ0 = B_u b0 for the block
             rows_dot(g.B_u, Bb, Yb)
+            # -- phase B2: its surface speed on the moved panels, the transpiration velocity
+            # d(U_t δn)/ds there, and γ = γ0 + Q_s γ_src + B_u[:, R] Δb_R
             for b in range(nb):
+                if not run[b]:
+                    continue
+                e = e0 + b
+                gm = Gam[b]
                 for i in range(n1):
-                    Gam[b, i] = Yb[i, b]
+                    gm[i] = Yb[i, b]
+                G0b = row_dot(g.c0, gm)
+                for w in range(NW):
+                    G0[w] = Gn[b, w]
+                G0[0] = circ[e] - G0b
+                gw0 = 0.0
+                for w in range(NW):
+                    gw0 += G0[w]
+                if nr > 0:
+                    gw0 += mn[b, 0]
+                a_new = q_new[b, 1]
+                h_new = q_new[b, 0]
+                rot = np.exp(-1j * a_new)
+                for jj in range(tr.RN.size):
+                    i = tr.RN[jj]
+                    val = row_dot(g.Q[i], gm)
+                    Pi = g.Pw[i]
+                    for w in range(NW):
+                        val += Pi[w] * G0[w]
+                    for j in range(nr):
+                        val += g.Cp[i, j] * mn[b, j]
+                    Z = g.z_ref - 1j * h_new + (g.base[i] - g.z_ref) * rot
+                    val += g.U * Z.real
+                    val += (G0b + gw0) * a_new / TWO_PI
+                    phb[i] = val
+                adot = qd_pred[b, 1]
+                hdot = qd_pred[b, 0]
+                for j in range(rp):
+                    l = R[j]
+                    mid = g.zc0[l]
+                    V = (-1j * hdot - 1j * adot * (mid - g.z_ref) * rot) * np.conj(rot)
+                    U0[j] = (phb[l + 1] - phb[l]) / tr.L0[l] - (np.conj(V) * g.e0[l]).real
+                nd = nodes[b]
+                for jj in range(tr.RN.size):
+                    i = tr.RN[jj]
+                    dn = (np.conj(nd[i] - g.base[i]) * tr.n_node[i]).real
+                    if dn == 0.0:
+                        flux[i] = 0.0
+                    else:
+                        flux[i] = 0.5 * (U0[tr.slot_of[i - 1]] + U0[tr.slot_of[i]]) * dn
+                Qs = Qsrc[b]
+                for i in range(n1):
+                    gm[i] += Qs * tr.g_src[i]
+                for j in range(rp):
+                    l = R[j]
+                    Wf = WfR[b, j]
+                    W_t = (np.conj(Wf) * g.e0[l]).real
+                    vx = (flux[l + 1] - flux[l]) / tr.L0[l] - th[b, j] * W_t
+                    ee = ed[b, j]
+                    db = -(ee * np.conj(Wf - vx * (1j * ee))).imag + (g.e0[l] * np.conj(W0R[b, j])).imag
+                    Bj = tr.B_RT[j]
+                    for i in range(n1):
+                        gm[i] += db * Bj[i]
             # -- phase C: the sheet's node potentials Q γ (the paper constant folded in)
             rows_dot(g.Q, Gam, QG)
             # -- phase D: the wake, φ, the pressure, the loads, the checks, the commit

@@ -50,7 +50,7 @@ from ..base import FlutterModel, StepRecords, failure_reason, resolve_config
 from ..config import ConfigError, FlutterConfig
 from . import fast as uf
 from .map import OneStepMap, static_equilibrium
-from .transpiration import check_rotation, panel_rotations
+from .transpiration import check_rotation, node_offsets, panel_rotations
 
 __all__ = ["UnsteadyAdvance", "UnsteadyFlutterModel", "UnsteadyState", "UnsteadyTrajectory"]
 
@@ -116,6 +116,10 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         self.state: UnsteadyState | None = None
         self._steady = None
         self._run = None  # the compiled path's arrays (N = 1), built on first use
+        #: the transpiration fidelity's wall condition: "first_order" (the transpiration velocity
+        #: d(U_t δn)/ds, the compiled path's) or "turned_normal" (the turned normals alone: the
+        #: ablation of docs/transpiration.md, dense steps only)
+        self.transpiration_form = "first_order"
         self.reset()
 
     # -- geometry and loads -------------------------------------------------------------
@@ -325,9 +329,16 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
     def compiled(self) -> bool:
         """Whether steps run in the compiled path (:mod:`.unsteady_fast`): ``solver="fast"``,
         the body-frame wake, and a segment that changes few enough panels for the low-rank update."""
-        if self.config.solver != "fast" or self.config.wake != "body":
+        if not self._compiled_config():
             return False
         return self._runner() is not None
+
+    def _compiled_config(self) -> bool:
+        return (
+            self.config.solver == "fast"
+            and self.config.wake == "body"
+            and not (self.config.fidelity == "transpiration" and self.transpiration_form != "first_order")
+        )
 
     def _runner(self):
         if self._run is None:
@@ -350,7 +361,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
             raise ValueError(f"n_steps must be an integer in [0, {MAX_STEPS_PER_CALL:,}], got {n_steps!r}")
         n_steps = int(n_steps)
         rec = _UnsteadyRecords(self.config.dt)
-        run = self._runner() if (self.config.solver == "fast" and self.config.wake == "body") else None
+        run = self._runner() if self._compiled_config() else None
         if run is None:
             return self._advance_dense(n_steps, c, f, rec)
         run.load(0, self)
@@ -458,7 +469,12 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         if cfg.fidelity == "transpiration":  # the undeformed contour, the deformation in the wall condition
             rotation = panel_rotations(self.base_nodes, nodes)
             check_rotation((st.n + 1) * dt, rotation)
-            step = self.flow.step(kin, node_velocity=v_wall, panel_rotation=rotation)
+            if self.transpiration_form not in ("first_order", "turned_normal"):
+                raise ValueError(
+                    f'transpiration_form must be "first_order" or "turned_normal", got {self.transpiration_form!r}'
+                )
+            offset = node_offsets(self.base_nodes, nodes) if self.transpiration_form == "first_order" else None
+            step = self.flow.step(kin, node_velocity=v_wall, panel_rotation=rotation, node_offset=offset)
         else:
             step = self.flow.step(kin, nodes=nodes, node_velocity=v_wall)
         # the actuator (commanded force and damper) pushes on the section as on the point

@@ -9,7 +9,17 @@ force) aeroelastic codes keep the geometry fixed and move the boundary condition
 
 - the wall condition at the fixed collocation point of a moved panel is taken along the
   deformed panel's normal, with the wall's velocity there (the panel's mean node velocity);
-- the pressure of that panel acts along the deformed normal (its length and midpoint the
+- plus the first-order transpiration velocity: the displaced wall meets the fluid's own
+  surface speed U_t, not the onset's tangential velocity W_t the turned normal meets, and
+  samples the flow's gradient, δn ∂u_n/∂n = -δn ∂U_t/∂s (continuity). Together the fluid
+  must cross the fixed wall at d(U_t δn)/ds; the turned normal gives W_t dδn/ds of it, so the
+  condition adds the rest, U_t the undeformed body's surface speed in the step's own flow
+  (its *base flow*: γ0 = B_u b0 with the same onset, wake and gust, which the block product
+  gives anyway; the correction lives on the moved panels' rows, so γ = γ0 + B_u[:, R] Δb_R
+  plus the interior source's column). Without it (``transpiration_form = "turned_normal"``,
+  the ablation) the actuator's authority on NACA 0012 is 15 % high, an error proportional to
+  the thickness: near the trailing edge U_t is about 15 % below U∞;
+- the pressure of a moved panel acts along the deformed normal (its length and midpoint the
   undeformed ones);
 - the points' own loads (the segment's forces) are read on the deformed contour, as in the
   exact path; the wake, the far-wake filter, the unsteady Kutta condition and ∂φ/∂t at
@@ -29,11 +39,21 @@ from collections import namedtuple
 
 import numpy as np
 
+from ...aero.kernels import TWO_PI
 from ...aero.panel import node_potential_matrix, paper_constant_weights
 from ...errors import SimulationError
 from .fast import flow_geometry
 
-__all__ = ["MAX_ROTATION", "TStructure", "TranspirationEngine", "check_rotation", "panel_rotations"]
+__all__ = [
+    "MAX_ROTATION",
+    "TStructure",
+    "TranspirationEngine",
+    "check_rotation",
+    "moved_panels",
+    "node_normals",
+    "node_offsets",
+    "panel_rotations",
+]
 
 #: The largest turn (rad) of a moved panel the transpiration engine accepts, that of the flow's
 #: transpiration condition (:meth:`~flutter_env.aero.unsteady.UnsteadyFlow.step`). The v1
@@ -47,6 +67,11 @@ TStructure = namedtuple(
         "R",  # (r,) the panels the moving points touch, sorted
         "L0",  # (n,) the undeformed panels' lengths
         "max_rotation",
+        "RN",  # the nodes of those panels, sorted
+        "slot_of",  # (n,) each panel's index in R (-1: not moved)
+        "n_node",  # (n+1,) the undeformed contour's outward node normals
+        "B_RT",  # (r, n+1) B_u's columns R, as rows
+        "g_src",  # (n+1,) B_u times the unit interior source's right-hand side off the moved panels
     ],
 )
 
@@ -67,6 +92,22 @@ def moved_panels(model) -> np.ndarray:
 def panel_rotations(base, nodes) -> np.ndarray:
     """Each panel's turn (rad, counterclockwise) from the contour ``base`` to ``nodes``."""
     return np.angle(np.diff(nodes) / np.diff(base))
+
+
+def node_normals(base) -> np.ndarray:
+    """The contour's outward unit normal at each node (the mean of its panels' i·e; the end
+    nodes their one panel's)."""
+    d = np.diff(base)
+    e = d / np.abs(d)
+    n_node = np.empty(base.size, dtype=complex)
+    n_node[1:-1] = 1j * (e[:-1] + e[1:])
+    n_node[0], n_node[-1] = 1j * e[0], 1j * e[-1]
+    return n_node / np.abs(n_node)
+
+
+def node_offsets(base, nodes) -> np.ndarray:
+    """Each node's outward normal displacement δn from ``base`` to ``nodes``."""
+    return (np.conj(nodes - base) * node_normals(base)).real
 
 
 def check_rotation(t: float, rotation: np.ndarray, limit: float = MAX_ROTATION) -> None:
@@ -94,6 +135,25 @@ class TranspirationEngine:
         z = model.base_nodes
         lower = model.flow.lower
         Q = node_potential_matrix(z, lower) - paper_constant_weights(z)[None, :]
-        self.geo = flow_geometry(model, Q, np.zeros((5, 0)))
+        self.geo = geo = flow_geometry(model, Q, np.zeros((5, 0)))
         R = moved_panels(model)
-        self.st = TStructure(R=R, L0=np.ascontiguousarray(np.abs(np.diff(z))), max_rotation=float(MAX_ROTATION))
+        n = z.size - 1
+        slot_of = np.full(n, -1, dtype=np.int64)
+        slot_of[R] = np.arange(R.size)
+        RN = np.unique(np.concatenate([R, R + 1])).astype(np.int64)
+        # the unit interior source's normal velocity at the fixed panels (the moved ones carry
+        # it in their own row, along the turned normal)
+        src = (1.0 / TWO_PI) / np.conj(geo.zc0 - geo.z_src)
+        b_src = np.zeros(n + 1)
+        b_src[:n] = -(geo.e0 * np.conj(src)).imag
+        b_src[R] = 0.0
+        self.st = TStructure(
+            R=R,
+            L0=np.ascontiguousarray(np.abs(np.diff(z))),
+            max_rotation=float(MAX_ROTATION),
+            RN=RN,
+            slot_of=slot_of,
+            n_node=np.ascontiguousarray(node_normals(z)),
+            B_RT=np.ascontiguousarray(geo.B_u[:, R].T),
+            g_src=np.ascontiguousarray(geo.B_u @ b_src),
+        )
