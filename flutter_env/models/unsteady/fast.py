@@ -190,7 +190,8 @@ class UnsteadyRun:
         st, fl = model.state, model.flow.state
         self.xi[e], self.v[e] = st.xi, st.v_half
         self.q[e], self.qd[e], self.qdd[e] = st.q, st.qd, st.qdd
-        self.gamma[e] = fl.gamma
+        # (the transpiration run keeps the right-hand side b = A_u γ instead of γ)
+        self.gamma[e] = self.geo.A_u @ fl.gamma if self.fidelity == "transpiration" else fl.gamma
         self.circ[e] = fl.circulation
         self.G[e] = fl.wake_G
         if self.mom.shape[1]:
@@ -227,7 +228,7 @@ class UnsteadyRun:
         )
         # (the transpiration engine's flow stays on the undeformed contour)
         fl.nodes = model.base_nodes.copy() if self.fidelity == "transpiration" else model.nodes_for(self.xi[e])
-        fl.gamma = self.gamma[e].copy()
+        fl.gamma = self.geo.B_u @ self.gamma[e] if self.fidelity == "transpiration" else self.gamma[e].copy()
         fl.circulation = float(self.circ[e])
         fl.wake_G = self.G[e].copy()
         if fl.far_moments is not None:

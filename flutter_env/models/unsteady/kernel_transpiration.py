@@ -99,8 +99,9 @@ def advance_transpiration(
         G0 = np.empty(NW)
         Bb = np.empty((nb, n1))
         Yb = np.empty((n1, nb))
-        Gam = np.empty((nb, n1))
-        QG = np.empty((n1, nb))
+        Gam = np.empty((nb, n1))  # each environment's right-hand side b
+        QGb = np.empty((nb, n1))  # and its sheet potentials Q γ
+        Gsum = np.empty(nb)  # and its body circulation Γ
         Gn = np.empty((nb, NW))
         mn = np.empty((nb, max(nr, 1)))
         vz = np.empty((nb, n1), dtype=np.complex128)
@@ -233,28 +234,25 @@ def advance_transpiration(
                         WfR[b, slot] = Wf
                         slot += 1
                     val = -(g.e0[l] * np.conj(W)).imag
-                    acc = 0.0
-                    Kl = g.Kw[l]
-                    for w in range(1, NW):
-                        acc += Kl[w] * G_new[w]
+                    acc = row_dot(g.Kw[l], G_new)  # (slot 0 is empty until the solve)
                     for i in range(nr):
                         acc += g.Cn[l, i] * m_new[i]
                     rhs[l] = val - acc + g.u0[l] * circ[e]
                 rhs[n] = circ[e] / g.ell0
             if not any_run:
                 break
-            # -- phase B: the base flow γ0 = B_u b0 for the block
-            rows_dot(g.B_u, Bb, Yb)
+            # -- phase B: the base flow's sheet potentials Q γ0 = (Q B_u) b0 for the block (γ
+            # itself is never formed: the state keeps b, γ = B_u b)
+            rows_dot(tr.QB, Bb, Yb)
             # -- phase B2: its surface speed on the moved panels, the transpiration velocity
-            # d(U_t δn)/ds there, and γ = γ0 + Q_s γ_src + B_u[:, R] Δb_R
+            # d(U_t δn)/ds there; b = b0 + Q_s b_src + Δb_R, Q γ and Γ by the same columns
             for b in range(nb):
                 if not run[b]:
                     continue
                 e = e0 + b
-                gm = Gam[b]
-                for i in range(n1):
-                    gm[i] = Yb[i, b]
-                G0b = row_dot(g.c0, gm)
+                bv = Gam[b]
+                copy1(bv, Bb[b])
+                G0b = row_dot(tr.wc, bv)
                 for w in range(NW):
                     G0[w] = Gn[b, w]
                 G0[0] = circ[e] - G0b
@@ -268,10 +266,7 @@ def advance_transpiration(
                 rot = np.exp(-1j * a_new)
                 for jj in range(tr.RN.size):
                     i = tr.RN[jj]
-                    val = row_dot(g.Q[i], gm)
-                    Pi = g.Pw[i]
-                    for w in range(NW):
-                        val += Pi[w] * G0[w]
+                    val = Yb[i, b] + row_dot(g.Pw[i], G0)
                     for j in range(nr):
                         val += g.Cp[i, j] * mn[b, j]
                     Z = g.z_ref - 1j * h_new + (g.base[i] - g.z_ref) * rot
@@ -294,8 +289,11 @@ def advance_transpiration(
                     else:
                         flux[i] = 0.5 * (U0[tr.slot_of[i - 1]] + U0[tr.slot_of[i]]) * dn
                 Qs = Qsrc[b]
+                qg = QGb[b]
                 for i in range(n1):
-                    gm[i] += Qs * tr.g_src[i]
+                    qg[i] = Yb[i, b] + Qs * tr.Qg_src[i]
+                    bv[i] += Qs * tr.b_src[i]
+                Gb = G0b + Qs * tr.wc_src
                 for j in range(rp):
                     l = R[j]
                     Wf = WfR[b, j]
@@ -303,19 +301,21 @@ def advance_transpiration(
                     vx = (flux[l + 1] - flux[l]) / tr.L0[l] - th[b, j] * W_t
                     ee = ed[b, j]
                     db = -(ee * np.conj(Wf - vx * (1j * ee))).imag + (g.e0[l] * np.conj(W0R[b, j])).imag
-                    Bj = tr.B_RT[j]
+                    bv[l] += db
+                    Gb += db * tr.wc[l]
+                    Qj = tr.QB_RT[j]
                     for i in range(n1):
-                        gm[i] += db * Bj[i]
-            # -- phase C: the sheet's node potentials Q γ (the paper constant folded in)
-            rows_dot(g.Q, Gam, QG)
+                        qg[i] += db * Qj[i]
+                Gsum[b] = Gb
             # -- phase D: the wake, φ, the pressure, the loads, the checks, the commit
             for b in range(nb):
                 if not run[b]:
                     continue
                 e = e0 + b
-                gm = Gam[b]
+                bv = Gam[b]
+                qg = QGb[b]
                 nd = nodes[b]
-                Gb = row_dot(g.c0, gm)
+                Gb = Gsum[b]
                 for w in range(NW):
                     G_new[w] = Gn[b, w]
                 for i in range(nr):
@@ -331,14 +331,11 @@ def advance_transpiration(
                     gw += m_new[0]
                 Qs = Qsrc[b]
                 for i in range(n1):
-                    val = QG[i, b]
-                    Pi = g.Pw[i]
-                    for w in range(NW):
-                        val += Pi[w] * G_new[w]
+                    val = qg[i] + row_dot(g.Pw[i], G_new)
                     for j in range(nr):
                         val += g.Cp[i, j] * m_new[j]
                     if Qs != 0.0:
-                        val += (Qs / TWO_PI) * np.log(abs(g.base[i] - g.z_src) / g.R_src)
+                        val += (Qs / TWO_PI) * tr.log_src[i]
                     Z = g.z_ref - 1j * h_new + (g.base[i] - g.z_ref) * rot
                     val += g.U * Z.real
                     val += (Gb + gw) * a_new / TWO_PI
@@ -495,7 +492,7 @@ def advance_transpiration(
                 for p in range(k):
                     rec_phi[e, s, p] = phi_pts[e, p]
                     rec_dphi[e, s, p] = dphi_pts[e, p]
-                copy1(gamma[e], gm)
+                copy1(gamma[e], bv)  # (the transpiration run keeps b: γ = B_u b)
                 circ[e] = Gb
                 for w in range(NW):
                     G[e, w] = G_new[w]

@@ -70,8 +70,13 @@ TStructure = namedtuple(
         "RN",  # the nodes of those panels, sorted
         "slot_of",  # (n,) each panel's index in R (-1: not moved)
         "n_node",  # (n+1,) the undeformed contour's outward node normals
-        "B_RT",  # (r, n+1) B_u's columns R, as rows
-        "g_src",  # (n+1,) B_u times the unit interior source's right-hand side off the moved panels
+        "QB",  # (n+1, n+1) Q B_u: the sheet's node potentials per unit right-hand side
+        "wc",  # (n+1,) B_uᵀ c: the body circulation per unit right-hand side
+        "QB_RT",  # (r, n+1) QB's columns R, as rows
+        "b_src",  # (n+1,) the unit interior source's right-hand side off the moved panels
+        "Qg_src",  # (n+1,) QB b_src
+        "wc_src",  # wc·b_src
+        "log_src",  # (n+1,) ln(|z - z_s|/R_s) at the nodes: the source's potential per unit 2π/Q
     ],
 )
 
@@ -147,6 +152,7 @@ class TranspirationEngine:
         b_src = np.zeros(n + 1)
         b_src[:n] = -(geo.e0 * np.conj(src)).imag
         b_src[R] = 0.0
+        QB = np.ascontiguousarray(geo.Q @ geo.B_u)
         self.st = TStructure(
             R=R,
             L0=np.ascontiguousarray(np.abs(np.diff(z))),
@@ -154,6 +160,11 @@ class TranspirationEngine:
             RN=RN,
             slot_of=slot_of,
             n_node=np.ascontiguousarray(node_normals(z)),
-            B_RT=np.ascontiguousarray(geo.B_u[:, R].T),
-            g_src=np.ascontiguousarray(geo.B_u @ b_src),
+            QB=QB,
+            wc=np.ascontiguousarray(geo.B_u.T @ geo.c0),
+            QB_RT=np.ascontiguousarray(QB[:, R].T),
+            b_src=b_src,
+            Qg_src=np.ascontiguousarray(QB @ b_src),
+            wc_src=float(geo.c0 @ (geo.B_u @ b_src)),
+            log_src=np.ascontiguousarray(np.log(np.abs(z - geo.z_src) / geo.R_src)),
         )
