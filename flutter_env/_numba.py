@@ -255,6 +255,7 @@ NOTICE_AFTER = 2.0
 COMPILE_ESTIMATES = {
     "quasi-steady model": "15 s",
     "unsteady model": "30 s",
+    "unsteady model, transpiration": "10 s",
     "panel update": "10 s",
     "potential update": "5 s",
 }

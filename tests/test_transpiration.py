@@ -174,24 +174,42 @@ def test_vector_env_equals_single_envs_on_transpiration():
     assert isinstance(singles[0].unwrapped._batch.run.kernel, type(uf.advance_transpiration))
 
 
-_ONLY_ITS_FAMILY = r"""
-import json, gymnasium as gym, numpy as np
+_LOADED_FAMILIES = r"""
+import json, sys, gymnasium as gym, numpy as np
 import flutter_env
 from flutter_env.models.quasi_steady import stepper
 from flutter_env.models.unsteady import kernel, kernel_transpiration
-env = gym.make("AirfoilFlutterForcing-v1", fidelity="transpiration")
+env = gym.make(sys.argv[1], **json.loads(sys.argv[2]))
 env.reset(seed=0)
-env.step(np.array([0.5], dtype=np.float32))
+env.step(env.action_space.sample())
 print(json.dumps({"quasi_steady": len(stepper.advance.signatures), "exact": len(kernel.advance_unsteady.signatures),
                   "transpiration": len(kernel_transpiration.advance_transpiration.signatures)}))
 """
 
 
-def test_a_transpiration_env_loads_only_its_kernel_family():
-    """Cold start: the transpiration env compiles (or loads) its own kernel, not the exact
-    unsteady kernel nor the quasi-steady stepper."""
+@pytest.mark.parametrize(
+    "env_id, kwargs, loaded",
+    [
+        (
+            "AirfoilFlutterForcing-v1",
+            {"fidelity": "transpiration"},
+            {"quasi_steady": 0, "exact": 0, "transpiration": 1},
+        ),
+        ("AirfoilFlutterForcing-v1", {}, dict(quasi_steady=0, exact=1, transpiration=0)),
+        ("AirfoilFlutter-v0", {}, dict(quasi_steady=1, exact=0, transpiration=0)),
+    ],
+)
+def test_an_env_loads_only_its_kernel_family(env_id, kwargs, loaded):
+    """Cold start: an env compiles (or loads from the cache) its own model family's stepper
+    only: the transpiration env neither the exact unsteady kernel nor the quasi-steady
+    stepper, the exact v1 env not the quasi-steady stepper, v0 no unsteady kernel."""
     env = dict(os.environ, PYTHONWARNINGS="ignore")
-    p = subprocess.run([sys.executable, "-c", _ONLY_ITS_FAMILY], env=env, capture_output=True, text=True, timeout=600)
+    p = subprocess.run(
+        [sys.executable, "-c", _LOADED_FAMILIES, env_id, json.dumps(kwargs)],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
     assert p.returncode == 0, p.stderr[-2000:]
-    loaded = json.loads(p.stdout.strip().splitlines()[-1])
-    assert loaded == {"quasi_steady": 0, "exact": 0, "transpiration": 1}
+    assert json.loads(p.stdout.strip().splitlines()[-1]) == loaded

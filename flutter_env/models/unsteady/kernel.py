@@ -152,6 +152,191 @@ def _shift_wake(g, G, mom, G_new, m_new):
         m_new[i] = g.rates[i] * mom[i] + leaving
 
 
+@jit_helper
+def predict_mechanics(
+    g, xi, v, q, qd, qdd, point_load, force, damping, first, xi_new, v_new, q_new, qd_half, qd_pred, Fact, Fp, Frod, vz
+):
+    """One environment's predictor (UnsteadyFlutterModel._step_dense): the points' leapfrog with
+    the damper at the time centre and the frame's inertial forces, the section's velocity
+    Verlet half step, the points' predicted velocity at t_{n+1} (the wall's, ``vz`` at the
+    nodes) and the actuator's force there (``Fact``). ``first``: the run's first step."""
+    k = g.moving.size
+    dt = g.dt
+    _rod_force(g, xi, Frod)
+    alpha = q[1]
+    for p in range(k):
+        F = Frod[p] + point_load[p] + force[p]
+        if g.section:
+            rr = xi[p] - g.z_ref
+            acc = -1j * qdd[0] * np.exp(1j * alpha) - (1j * qdd[1] + qd[1] ** 2) * rr - 2j * qd[1] * v[p]
+            F = F - g.mass * acc
+        Fp[p] = F
+        cp = damping[p]
+        if first:
+            v_new[p] = v[p] + 0.5 * dt * (F - cp * v[p]) / g.mass
+        else:
+            hh = 0.5 * dt * cp / g.mass
+            v_new[p] = (v[p] * (1.0 - hh) + dt * F / g.mass) / (1.0 + hh)
+        xi_new[p] = xi[p] + dt * v_new[p]
+    if g.section:
+        for j in range(2):
+            qd_half[j] = qd[j] + 0.5 * dt * qdd[j]
+            q_new[j] = q[j] + dt * qd_half[j]
+            qd_pred[j] = qd_half[j] + 0.5 * dt * qdd[j]
+    else:
+        for j in range(2):
+            qd_half[j] = qd[j]
+            q_new[j] = q[j]
+            qd_pred[j] = qd[j]
+    # the points' predicted velocity at t_{n+1} (the wall's)
+    for p in range(k):
+        a_pt = (Fp[p] - damping[p] * v_new[p]) / g.mass
+        Fp[p] = v_new[p] + 0.5 * dt * a_pt
+        Fact[p] = force[p] - damping[p] * Fp[p]
+    _node_velocities(g, Fp, vz)
+
+
+@jit_helper
+def panel_pressure(g, ek, no, mid, Vm, ut, dphi_mid, rot, h_new, gc, gp, samples, t_new):
+    """(p, |u|²) at a panel's midpoint (UnsteadyFlow._loads): the fluid's tangential velocity
+    ``ut`` from φ, its normal one the wall's (``Vm``, inertial), ∂φ/∂t at the fixed point;
+    with a gust (code ``gc``) ∇φ·n is the wall's less the gust's and u = ∇φ + i w_g."""
+    Vn = (np.conj(Vm) * (no * rot)).real
+    if gc == 0:
+        u = (ut * ek + Vn * no) * rot
+        u2 = u.real * u.real + u.imag * u.imag
+        dfix = dphi_mid - (np.conj(Vm) * u).real
+        return g.p_inf + g.rho * (0.5 * g.U * g.U - 0.5 * u2 - dfix), u2
+    Xm = (g.z_ref - 1j * h_new + (mid - g.z_ref) * rot).real
+    wg = gust_at(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], samples[: int(gp[6])], Xm, t_new, g.U)
+    gn = (np.conj(1j * wg) * (no * rot)).real
+    grad = (ut * ek + (Vn - gn) * no) * rot
+    u = grad + 1j * wg
+    u2 = u.real * u.real + u.imag * u.imag
+    dfix = dphi_mid - (np.conj(Vm) * grad).real
+    return g.p_inf + g.rho * (0.5 * (g.U * g.U + wg * wg) - 0.5 * u2 - dfix), u2
+
+
+@jit_helper
+def point_loads(g, nd, pan_p, pan_u2, dph, Fp):
+    """The points' loads (p - p_in) n_in ℓ on the contour ``nd`` (UnsteadyFlutterModel._point_loads):
+    p the length-weighted mean of its two panels' (or the paper's reading at the point)."""
+    for p in range(g.moving.size):
+        d = g.moving[p]
+        aa = nd[d] - nd[d - 1]
+        bb = nd[d + 1] - nd[d]
+        la, lb = abs(aa), abs(bb)
+        sv = -1j * (aa / la + bb / lb)
+        n_in = sv / abs(sv)
+        ell = 0.5 * (la + lb)
+        wa_, wb_ = la / (la + lb), lb / (la + lb)
+        if g.paper_load:
+            u2p = wa_ * pan_u2[d - 1] + wb_ * pan_u2[d]
+            pp = g.rho * (0.5 * u2p - dph[d] + 0.5 * g.U * g.U + g.p_inf / g.rho)
+        else:
+            pp = wa_ * pan_p[d - 1] + wb_ * pan_p[d]
+        Fp[p] = (pp - g.p_in) * n_in * ell
+
+
+@jit_helper
+def section_forces(g, F_in, Mom, Fp, xi_new, Fact, rot, Fsec):
+    """The section's generalised forces (UnsteadyFlutterModel._section_forces) into ``Fsec``:
+    the aerodynamic force less the points' shares, the rods' reactions at their ends, the
+    actuator's reaction on its line of action through the point."""
+    if not g.section:
+        Fsec[0] = 0.0
+        Fsec[1] = 0.0
+        return
+    Fs = F_in
+    Ms = Mom
+    for p in range(g.moving.size):
+        fpi = Fp[p] * rot
+        Fs -= fpi
+        Ms -= -(np.conj((xi_new[p] - g.z_ref) * rot) * fpi).imag
+        for j in range(2):
+            zj = g.lo[p] if j == 0 else g.hi[p]
+            dvec = zj - xi_new[p]
+            rr_ = abs(dvec)
+            T = (g.E * (rr_ / g.rest[p, j] - 1.0) + g.pretension) * dvec / rr_
+            Rr = -T * rot
+            Fs += Rr
+            Ms += -(np.conj((zj - g.z_ref) * rot) * Rr).imag
+        Ra = -Fact[p] * rot
+        Fs += Ra
+        Ms += -(np.conj((xi_new[p] - g.z_ref) * rot) * Ra).imag
+    Fsec[0] = -Fs.imag
+    Fsec[1] = Ms
+
+
+@jit_helper
+def correct_section(g, q, qd, qdd, q_new, qd_half, Fsec, accel):
+    """The section's velocity Verlet corrector (SectionBody.correct), in place."""
+    dt = g.dt
+    lhs00 = 2.0 * g.M_s[0, 0] / dt + g.C_s[0, 0]
+    lhs01 = 2.0 * g.M_s[0, 1] / dt + g.C_s[0, 1]
+    lhs10 = 2.0 * g.M_s[1, 0] / dt + g.C_s[1, 0]
+    lhs11 = 2.0 * g.M_s[1, 1] / dt + g.C_s[1, 1]
+    r0 = (2.0 / dt) * (g.M_s[0, 0] * qd_half[0] + g.M_s[0, 1] * qd_half[1]) + Fsec[0]
+    r1 = (2.0 / dt) * (g.M_s[1, 0] * qd_half[0] + g.M_s[1, 1] * qd_half[1]) + Fsec[1]
+    r0 -= g.k_h * q_new[0]
+    r1 -= _restoring(g, q_new[1])
+    det = lhs00 * lhs11 - lhs01 * lhs10
+    qd[0] = (lhs11 * r0 - lhs01 * r1) / det
+    qd[1] = (lhs00 * r1 - lhs10 * r0) / det
+    q[0] = q_new[0]
+    q[1] = q_new[1]
+    _section_accel(g, q, qd, Fsec, accel)
+    qdd[0] = accel[0]
+    qdd[1] = accel[1]
+
+
+@jit_helper
+def step_checks(g, xi_new, v_new, q_new, finite):
+    """The checks of UnsteadyFlutterModel._check on a substep's new state: (status, point,
+    value); ``finite`` False for a non-finite load computed before."""
+    for p in range(g.moving.size):
+        if not (np.isfinite(xi_new[p].real) and np.isfinite(xi_new[p].imag)):
+            finite = False
+        if not (np.isfinite(v_new[p].real) and np.isfinite(v_new[p].imag)):
+            finite = False
+    for j in range(2):
+        if not np.isfinite(q_new[j]):
+            finite = False
+    if not finite:
+        return STATUS_NON_FINITE, 0, 0.0
+    code, fp, fval = point_checks(g, xi_new)
+    if code == STATUS_OK and g.section and abs(q_new[1] - g.alpha0) > g.pitch_max:
+        return STATUS_PITCH, fp, abs(q_new[1] - g.alpha0)
+    return code, fp, fval
+
+
+@jit_helper
+def commit_points(
+    g, e, s, xi_new, v_new, Fp, Fsec, phi, dph, xi, v, q, qd, point_load, sec_force, phi_pts, dphi_pts,
+    rec_v, rec_xi, rec_q, rec_qd, rec_phi, rec_dphi,
+):  # fmt: skip
+    """Environment e's points, their loads and φ, the section's forces, and substep s's records."""
+    k = g.moving.size
+    for p in range(k):
+        xi[e, p] = xi_new[p]
+        v[e, p] = v_new[p]
+        point_load[e, p] = Fp[p]
+        d = g.moving[p]
+        dphi_pts[e, p] = dph[d]
+        phi_pts[e, p] = phi[d]
+        rec_v[e, s, p] = v_new[p]
+        rec_xi[e, s, p] = xi_new[p]
+    sec_force[e, 0] = Fsec[0]
+    sec_force[e, 1] = Fsec[1]
+    rec_q[e, s, 0] = q[e, 0]
+    rec_q[e, s, 1] = q[e, 1]
+    rec_qd[e, s, 0] = qd[e, 0]
+    rec_qd[e, s, 1] = qd[e, 1]
+    for p in range(k):
+        rec_phi[e, s, p] = phi_pts[e, p]
+        rec_dphi[e, s, p] = dphi_pts[e, p]
+
+
 @jit
 def advance_unsteady(
     blk_lo,
@@ -292,42 +477,27 @@ def advance_unsteady(
                     continue
                 e = e0 + b
                 any_run = True
-                _rod_force(g, xi[e], Frod)
-                alpha = q[e, 1]
-                for p in range(k):
-                    F = Frod[p] + point_load[e, p] + force[e, p]
-                    if g.section:
-                        rr = xi[e, p] - g.z_ref
-                        acc = (
-                            -1j * qdd[e, 0] * np.exp(1j * alpha)
-                            - (1j * qdd[e, 1] + qd[e, 1] ** 2) * rr
-                            - 2j * qd[e, 1] * v[e, p]
-                        )
-                        F = F - g.mass * acc
-                    Fp[p] = F
-                    cp = damping[e, p]
-                    if nstep[e] == 0:
-                        v_new[b, p] = v[e, p] + 0.5 * dt * (F - cp * v[e, p]) / g.mass
-                    else:
-                        hh = 0.5 * dt * cp / g.mass
-                        v_new[b, p] = (v[e, p] * (1.0 - hh) + dt * F / g.mass) / (1.0 + hh)
-                    xi_new[b, p] = xi[e, p] + dt * v_new[b, p]
-                if g.section:
-                    for j in range(2):
-                        qd_half[b, j] = qd[e, j] + 0.5 * dt * qdd[e, j]
-                        q_new[b, j] = q[e, j] + dt * qd_half[b, j]
-                        qd_pred[b, j] = qd_half[b, j] + 0.5 * dt * qdd[e, j]
-                else:
-                    for j in range(2):
-                        qd_half[b, j] = qd[e, j]
-                        q_new[b, j] = q[e, j]
-                        qd_pred[b, j] = qd[e, j]
-                # the points' predicted velocity at t_{n+1} (the wall's)
-                for p in range(k):
-                    a_pt = (Fp[p] - damping[e, p] * v_new[b, p]) / g.mass
-                    Fp[p] = v_new[b, p] + 0.5 * dt * a_pt
-                    Fact[b, p] = force[e, p] - damping[e, p] * Fp[p]
-                _node_velocities(g, Fp, vz[b])
+                predict_mechanics(
+                    g,
+                    xi[e],
+                    v[e],
+                    q[e],
+                    qd[e],
+                    qdd[e],
+                    point_load[e],
+                    force[e],
+                    damping[e],
+                    nstep[e] == 0,
+                    xi_new[b],
+                    v_new[b],
+                    q_new[b],
+                    qd_half[b],
+                    qd_pred[b],
+                    Fact[b],
+                    Fp,
+                    Frod,
+                    vz[b],
+                )
                 copy1(nodes[b], g.base)
                 set_nodes(g, xi_new[b], nodes[b])
                 same = True
@@ -554,23 +724,8 @@ def advance_unsteady(
                     mid = 0.5 * (nd[kk] + nd[kk + 1])
                     Vm = (-1j * hdot - 1j * adot * (mid - g.z_ref) * rot) + 0.5 * (vz[b, kk] + vz[b, kk + 1]) * rot
                     ut = (phi[kk + 1] - phi[kk]) / Lk
-                    Vn = (np.conj(Vm) * (no * rot)).real
-                    if gc == 0:
-                        u = (ut * ek + Vn * no) * rot
-                        u2 = u.real * u.real + u.imag * u.imag
-                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * u).real
-                        pk = g.p_inf + g.rho * (0.5 * g.U * g.U - 0.5 * u2 - dfix)
-                    else:  # UnsteadyFlow._loads: ∇φ·n is the wall's less the gust's, u = ∇φ + i w_g
-                        Xm = (g.z_ref - 1j * h_new + (mid - g.z_ref) * rot).real
-                        wg = gust_at(
-                            gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], gust_samples[e, : int(gp[6])], Xm, t_new, g.U
-                        )
-                        gn = (np.conj(1j * wg) * (no * rot)).real
-                        grad = (ut * ek + (Vn - gn) * no) * rot
-                        u = grad + 1j * wg
-                        u2 = u.real * u.real + u.imag * u.imag
-                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * grad).real
-                        pk = g.p_inf + g.rho * (0.5 * (g.U * g.U + wg * wg) - 0.5 * u2 - dfix)
+                    dmid = 0.5 * (dph[kk] + dph[kk + 1])
+                    pk, u2 = panel_pressure(g, ek, no, mid, Vm, ut, dmid, rot, h_new, gc, gp, gust_samples[e], t_new)
                     pan_p[kk] = pk
                     pan_u2[kk] = u2
                     fk = -pk * no * Lk
@@ -578,66 +733,11 @@ def advance_unsteady(
                     Mom += -(np.conj(mid - g.z_ref) * fk).imag
                 F_in = Fx * rot
                 # the points' loads (p - p_in) n_in ℓ
-                for p in range(k):
-                    d = g.moving[p]
-                    aa = nd[d] - nd[d - 1]
-                    bb = nd[d + 1] - nd[d]
-                    la, lb = abs(aa), abs(bb)
-                    sv = -1j * (aa / la + bb / lb)
-                    n_in = sv / abs(sv)
-                    ell = 0.5 * (la + lb)
-                    wa_, wb_ = la / (la + lb), lb / (la + lb)
-                    if g.paper_load:
-                        u2p = wa_ * pan_u2[d - 1] + wb_ * pan_u2[d]
-                        pp = g.rho * (0.5 * u2p - dph[d] + 0.5 * g.U * g.U + g.p_inf / g.rho)
-                    else:
-                        pp = wa_ * pan_p[d - 1] + wb_ * pan_p[d]
-                    Fp[p] = (pp - g.p_in) * n_in * ell
+                point_loads(g, nd, pan_p, pan_u2, dph, Fp)
                 # the section's generalised forces
-                if g.section:
-                    Fs = F_in
-                    Ms = Mom
-                    for p in range(k):
-                        fpi = Fp[p] * rot
-                        Fs -= fpi
-                        Ms -= -(np.conj((xi_new[b, p] - g.z_ref) * rot) * fpi).imag
-                        for j in range(2):
-                            zj = g.lo[p] if j == 0 else g.hi[p]
-                            dvec = zj - xi_new[b, p]
-                            rr_ = abs(dvec)
-                            T = (g.E * (rr_ / g.rest[p, j] - 1.0) + g.pretension) * dvec / rr_
-                            Rr = -T * rot
-                            Fs += Rr
-                            Ms += -(np.conj((zj - g.z_ref) * rot) * Rr).imag
-                        # the actuator's reaction, on its line of action through the point
-                        Ra = -Fact[b, p] * rot
-                        Fs += Ra
-                        Ms += -(np.conj((xi_new[b, p] - g.z_ref) * rot) * Ra).imag
-                    Fsec[0] = -Fs.imag
-                    Fsec[1] = Ms
-                else:
-                    Fsec[0] = 0.0
-                    Fsec[1] = 0.0
+                section_forces(g, F_in, Mom, Fp, xi_new[b], Fact[b], rot, Fsec)
                 # the checks (UnsteadyFlutterModel._check)
-                code = STATUS_OK
-                fp = 0
-                fval = 0.0
-                finite = True
-                for p in range(k):
-                    if not (np.isfinite(xi_new[b, p].real) and np.isfinite(xi_new[b, p].imag)):
-                        finite = False
-                    if not (np.isfinite(v_new[b, p].real) and np.isfinite(v_new[b, p].imag)):
-                        finite = False
-                for j in range(2):
-                    if not np.isfinite(q_new[b, j]):
-                        finite = False
-                if not finite:
-                    code = STATUS_NON_FINITE
-                if code == STATUS_OK:
-                    code, fp, fval = point_checks(g, xi_new[b])
-                if code == STATUS_OK and g.section and abs(q_new[b, 1] - g.alpha0) > g.pitch_max:
-                    code = STATUS_PITCH
-                    fval = abs(q_new[b, 1] - g.alpha0)
+                code, fp, fval = step_checks(g, xi_new[b], v_new[b], q_new[b], True)
                 if code != STATUS_OK:
                     status[e] = code
                     fail[e, 0] = (nstep[e] + 1) * dt
@@ -648,40 +748,11 @@ def advance_unsteady(
                     continue
                 # commit: the section's corrector, then the state
                 if g.section:
-                    lhs00 = 2.0 * g.M_s[0, 0] / dt + g.C_s[0, 0]
-                    lhs01 = 2.0 * g.M_s[0, 1] / dt + g.C_s[0, 1]
-                    lhs10 = 2.0 * g.M_s[1, 0] / dt + g.C_s[1, 0]
-                    lhs11 = 2.0 * g.M_s[1, 1] / dt + g.C_s[1, 1]
-                    r0 = (2.0 / dt) * (g.M_s[0, 0] * qd_half[b, 0] + g.M_s[0, 1] * qd_half[b, 1]) + Fsec[0]
-                    r1 = (2.0 / dt) * (g.M_s[1, 0] * qd_half[b, 0] + g.M_s[1, 1] * qd_half[b, 1]) + Fsec[1]
-                    r0 -= g.k_h * q_new[b, 0]
-                    r1 -= _restoring(g, q_new[b, 1])
-                    det = lhs00 * lhs11 - lhs01 * lhs10
-                    qd[e, 0] = (lhs11 * r0 - lhs01 * r1) / det
-                    qd[e, 1] = (lhs00 * r1 - lhs10 * r0) / det
-                    q[e, 0] = q_new[b, 0]
-                    q[e, 1] = q_new[b, 1]
-                    _section_accel(g, q[e], qd[e], Fsec, accel)
-                    qdd[e, 0] = accel[0]
-                    qdd[e, 1] = accel[1]
-                for p in range(k):
-                    xi[e, p] = xi_new[b, p]
-                    v[e, p] = v_new[b, p]
-                    point_load[e, p] = Fp[p]
-                    d = g.moving[p]
-                    dphi_pts[e, p] = dph[d]
-                    phi_pts[e, p] = phi[d]
-                    rec_v[e, s, p] = v_new[b, p]
-                    rec_xi[e, s, p] = xi_new[b, p]
-                sec_force[e, 0] = Fsec[0]
-                sec_force[e, 1] = Fsec[1]
-                rec_q[e, s, 0] = q[e, 0]
-                rec_q[e, s, 1] = q[e, 1]
-                rec_qd[e, s, 0] = qd[e, 0]
-                rec_qd[e, s, 1] = qd[e, 1]
-                for p in range(k):
-                    rec_phi[e, s, p] = phi_pts[e, p]
-                    rec_dphi[e, s, p] = dphi_pts[e, p]
+                    correct_section(g, q[e], qd[e], qdd[e], q_new[b], qd_half[b], Fsec, accel)
+                commit_points(
+                    g, e, s, xi_new[b], v_new[b], Fp, Fsec, phi, dph, xi, v, q, qd, point_load, sec_force, phi_pts,
+                    dphi_pts, rec_v, rec_xi, rec_q, rec_qd, rec_phi, rec_dphi,
+                )  # fmt: skip
                 copy1(gamma[e], gm)
                 circ[e] = Gb
                 for w in range(NW):

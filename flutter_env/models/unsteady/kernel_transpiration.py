@@ -19,11 +19,21 @@ import numpy as np
 
 from ..._dense import copy1, row_dot, rows_dot
 from ..._numba import BLOCK, jit
-from ..._status import STATUS_NON_FINITE, STATUS_OK, STATUS_PITCH, STATUS_TRANSPIRATION
-from ...aero.inflow import gust_at, gust_mean, onset_at, translation_velocity
+from ..._status import STATUS_OK, STATUS_TRANSPIRATION
+from ...aero.inflow import gust_mean, onset_at, translation_velocity
 from ...aero.kernels import TWO_PI
-from ...structure.kernels import point_checks, set_nodes
-from .kernel import _node_velocities, _restoring, _rod_force, _section_accel, _shift_wake, _source_strength
+from ...structure.kernels import set_nodes
+from .kernel import (
+    _shift_wake,
+    _source_strength,
+    commit_points,
+    correct_section,
+    panel_pressure,
+    point_loads,
+    predict_mechanics,
+    section_forces,
+    step_checks,
+)
 
 __all__ = ["advance_transpiration"]
 
@@ -136,41 +146,27 @@ def advance_transpiration(
                     continue
                 e = e0 + b
                 any_run = True
-                _rod_force(g, xi[e], Frod)
-                alpha = q[e, 1]
-                for p in range(k):
-                    F = Frod[p] + point_load[e, p] + force[e, p]
-                    if g.section:
-                        rr = xi[e, p] - g.z_ref
-                        acc = (
-                            -1j * qdd[e, 0] * np.exp(1j * alpha)
-                            - (1j * qdd[e, 1] + qd[e, 1] ** 2) * rr
-                            - 2j * qd[e, 1] * v[e, p]
-                        )
-                        F = F - g.mass * acc
-                    Fp[p] = F
-                    cp = damping[e, p]
-                    if nstep[e] == 0:
-                        v_new[b, p] = v[e, p] + 0.5 * dt * (F - cp * v[e, p]) / g.mass
-                    else:
-                        hh = 0.5 * dt * cp / g.mass
-                        v_new[b, p] = (v[e, p] * (1.0 - hh) + dt * F / g.mass) / (1.0 + hh)
-                    xi_new[b, p] = xi[e, p] + dt * v_new[b, p]
-                if g.section:
-                    for j in range(2):
-                        qd_half[b, j] = qd[e, j] + 0.5 * dt * qdd[e, j]
-                        q_new[b, j] = q[e, j] + dt * qd_half[b, j]
-                        qd_pred[b, j] = qd_half[b, j] + 0.5 * dt * qdd[e, j]
-                else:
-                    for j in range(2):
-                        qd_half[b, j] = qd[e, j]
-                        q_new[b, j] = q[e, j]
-                        qd_pred[b, j] = qd[e, j]
-                for p in range(k):
-                    a_pt = (Fp[p] - damping[e, p] * v_new[b, p]) / g.mass
-                    Fp[p] = v_new[b, p] + 0.5 * dt * a_pt
-                    Fact[b, p] = force[e, p] - damping[e, p] * Fp[p]
-                _node_velocities(g, Fp, vz[b])
+                predict_mechanics(
+                    g,
+                    xi[e],
+                    v[e],
+                    q[e],
+                    qd[e],
+                    qdd[e],
+                    point_load[e],
+                    force[e],
+                    damping[e],
+                    nstep[e] == 0,
+                    xi_new[b],
+                    v_new[b],
+                    q_new[b],
+                    qd_half[b],
+                    qd_pred[b],
+                    Fact[b],
+                    Fp,
+                    Frod,
+                    vz[b],
+                )
                 copy1(nodes[b], g.base)
                 set_nodes(g, xi_new[b], nodes[b])
                 nd = nodes[b]
@@ -368,23 +364,8 @@ def advance_transpiration(
                     mid = g.zc0[kk]
                     Vm = (-1j * hdot - 1j * adot * (mid - g.z_ref) * rot) + vm * rot
                     ut = (phi[kk + 1] - phi[kk]) / Lk
-                    Vn = (np.conj(Vm) * (no * rot)).real
-                    if gc == 0:
-                        u = (ut * ek + Vn * no) * rot
-                        u2 = u.real * u.real + u.imag * u.imag
-                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * u).real
-                        pk = g.p_inf + g.rho * (0.5 * g.U * g.U - 0.5 * u2 - dfix)
-                    else:
-                        Xm = (g.z_ref - 1j * h_new + (mid - g.z_ref) * rot).real
-                        wg = gust_at(
-                            gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], gust_samples[e, : int(gp[6])], Xm, t_new, g.U
-                        )
-                        gn = (np.conj(1j * wg) * (no * rot)).real
-                        grad = (ut * ek + (Vn - gn) * no) * rot
-                        u = grad + 1j * wg
-                        u2 = u.real * u.real + u.imag * u.imag
-                        dfix = 0.5 * (dph[kk] + dph[kk + 1]) - (np.conj(Vm) * grad).real
-                        pk = g.p_inf + g.rho * (0.5 * (g.U * g.U + wg * wg) - 0.5 * u2 - dfix)
+                    dmid = 0.5 * (dph[kk] + dph[kk + 1])
+                    pk, u2 = panel_pressure(g, ek, no, mid, Vm, ut, dmid, rot, h_new, gc, gp, gust_samples[e], t_new)
                     pan_p[kk] = pk
                     pan_u2[kk] = u2
                     fk = -pk * no * Lk
@@ -392,63 +373,10 @@ def advance_transpiration(
                     Mom += -(np.conj(mid - g.z_ref) * fk).imag
                 F_in = Fx * rot
                 # the points' loads (p - p_in) n_in ℓ on the deformed contour
-                for p in range(k):
-                    d = g.moving[p]
-                    aa = nd[d] - nd[d - 1]
-                    bb = nd[d + 1] - nd[d]
-                    la, lb = abs(aa), abs(bb)
-                    sv = -1j * (aa / la + bb / lb)
-                    n_in = sv / abs(sv)
-                    ell = 0.5 * (la + lb)
-                    wa_, wb_ = la / (la + lb), lb / (la + lb)
-                    if g.paper_load:
-                        u2p = wa_ * pan_u2[d - 1] + wb_ * pan_u2[d]
-                        pp = g.rho * (0.5 * u2p - dph[d] + 0.5 * g.U * g.U + g.p_inf / g.rho)
-                    else:
-                        pp = wa_ * pan_p[d - 1] + wb_ * pan_p[d]
-                    Fp[p] = (pp - g.p_in) * n_in * ell
-                if g.section:
-                    Fs = F_in
-                    Ms = Mom
-                    for p in range(k):
-                        fpi = Fp[p] * rot
-                        Fs -= fpi
-                        Ms -= -(np.conj((xi_new[b, p] - g.z_ref) * rot) * fpi).imag
-                        for j in range(2):
-                            zj = g.lo[p] if j == 0 else g.hi[p]
-                            dvec = zj - xi_new[b, p]
-                            rr_ = abs(dvec)
-                            T = (g.E * (rr_ / g.rest[p, j] - 1.0) + g.pretension) * dvec / rr_
-                            Rr = -T * rot
-                            Fs += Rr
-                            Ms += -(np.conj((zj - g.z_ref) * rot) * Rr).imag
-                        Ra = -Fact[b, p] * rot
-                        Fs += Ra
-                        Ms += -(np.conj((xi_new[b, p] - g.z_ref) * rot) * Ra).imag
-                    Fsec[0] = -Fs.imag
-                    Fsec[1] = Ms
-                else:
-                    Fsec[0] = 0.0
-                    Fsec[1] = 0.0
-                code = STATUS_OK
-                fp = 0
-                fval = 0.0
+                point_loads(g, nd, pan_p, pan_u2, dph, Fp)
+                section_forces(g, F_in, Mom, Fp, xi_new[b], Fact[b], rot, Fsec)
                 finite = np.isfinite(F_in.real) and np.isfinite(F_in.imag) and np.isfinite(Mom)
-                for p in range(k):
-                    if not (np.isfinite(xi_new[b, p].real) and np.isfinite(xi_new[b, p].imag)):
-                        finite = False
-                    if not (np.isfinite(v_new[b, p].real) and np.isfinite(v_new[b, p].imag)):
-                        finite = False
-                for j in range(2):
-                    if not np.isfinite(q_new[b, j]):
-                        finite = False
-                if not finite:
-                    code = STATUS_NON_FINITE
-                if code == STATUS_OK:
-                    code, fp, fval = point_checks(g, xi_new[b])
-                if code == STATUS_OK and g.section and abs(q_new[b, 1] - g.alpha0) > g.pitch_max:
-                    code = STATUS_PITCH
-                    fval = abs(q_new[b, 1] - g.alpha0)
+                code, fp, fval = step_checks(g, xi_new[b], v_new[b], q_new[b], finite)
                 if code != STATUS_OK:
                     status[e] = code
                     fail[e, 0] = (nstep[e] + 1) * dt
@@ -458,40 +386,11 @@ def advance_transpiration(
                     run[b] = False
                     continue
                 if g.section:
-                    lhs00 = 2.0 * g.M_s[0, 0] / dt + g.C_s[0, 0]
-                    lhs01 = 2.0 * g.M_s[0, 1] / dt + g.C_s[0, 1]
-                    lhs10 = 2.0 * g.M_s[1, 0] / dt + g.C_s[1, 0]
-                    lhs11 = 2.0 * g.M_s[1, 1] / dt + g.C_s[1, 1]
-                    r0 = (2.0 / dt) * (g.M_s[0, 0] * qd_half[b, 0] + g.M_s[0, 1] * qd_half[b, 1]) + Fsec[0]
-                    r1 = (2.0 / dt) * (g.M_s[1, 0] * qd_half[b, 0] + g.M_s[1, 1] * qd_half[b, 1]) + Fsec[1]
-                    r0 -= g.k_h * q_new[b, 0]
-                    r1 -= _restoring(g, q_new[b, 1])
-                    det = lhs00 * lhs11 - lhs01 * lhs10
-                    qd[e, 0] = (lhs11 * r0 - lhs01 * r1) / det
-                    qd[e, 1] = (lhs00 * r1 - lhs10 * r0) / det
-                    q[e, 0] = q_new[b, 0]
-                    q[e, 1] = q_new[b, 1]
-                    _section_accel(g, q[e], qd[e], Fsec, accel)
-                    qdd[e, 0] = accel[0]
-                    qdd[e, 1] = accel[1]
-                for p in range(k):
-                    xi[e, p] = xi_new[b, p]
-                    v[e, p] = v_new[b, p]
-                    point_load[e, p] = Fp[p]
-                    d = g.moving[p]
-                    dphi_pts[e, p] = dph[d]
-                    phi_pts[e, p] = phi[d]
-                    rec_v[e, s, p] = v_new[b, p]
-                    rec_xi[e, s, p] = xi_new[b, p]
-                sec_force[e, 0] = Fsec[0]
-                sec_force[e, 1] = Fsec[1]
-                rec_q[e, s, 0] = q[e, 0]
-                rec_q[e, s, 1] = q[e, 1]
-                rec_qd[e, s, 0] = qd[e, 0]
-                rec_qd[e, s, 1] = qd[e, 1]
-                for p in range(k):
-                    rec_phi[e, s, p] = phi_pts[e, p]
-                    rec_dphi[e, s, p] = dphi_pts[e, p]
+                    correct_section(g, q[e], qd[e], qdd[e], q_new[b], qd_half[b], Fsec, accel)
+                commit_points(
+                    g, e, s, xi_new[b], v_new[b], Fp, Fsec, phi, dph, xi, v, q, qd, point_load, sec_force, phi_pts,
+                    dphi_pts, rec_v, rec_xi, rec_q, rec_qd, rec_phi, rec_dphi,
+                )  # fmt: skip
                 copy1(gamma[e], bv)  # (the transpiration run keeps b: γ = B_u b)
                 circ[e] = Gb
                 for w in range(NW):

@@ -42,7 +42,7 @@ import numpy as np
 from ...aero.kernels import TWO_PI
 from ...aero.panel import node_potential_matrix, paper_constant_weights
 from ...errors import SimulationError
-from .fast import flow_geometry
+from .arrays import flow_geometry
 
 __all__ = [
     "MAX_ROTATION",
