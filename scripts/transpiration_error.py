@@ -18,7 +18,9 @@ F_max (F_max = 0.25 per point, the v1 default):
    engine) under the shipped PPO agent and under the best constant (a full push): the mean
    lift gain;
 5. the static authority at F_max/16 on NACA 0004 and 0012, with the segment's patch refined
-   (``half_width`` 3, 6, 12) and with the turned normals alone (the ablation): the reason.
+   (``half_width`` 3, 6, 12) and with the turned normals alone (the ablation): the reason;
+6. the range: episode ends of 64 batched forcing-id envs over 100 steps of uniformly random
+   actions in ±1 and in ±0.5 (seed 0), on each engine.
 """
 
 from __future__ import annotations
@@ -129,6 +131,23 @@ def episodes(fidelity, F, policy):
     }
 
 
+def random_ends(fidelity, scale, N=64, steps=100):
+    import collections
+
+    import gymnasium as gym
+
+    v = gym.make_vec("AirfoilFlutterForcing-v1", num_envs=N, vectorization_mode="vector_entry_point", fidelity=fidelity)
+    v.reset(seed=0)
+    rng = np.random.default_rng(0)
+    ends = collections.Counter()
+    for _ in range(steps):
+        _, _, term, _, info = v.step((scale * rng.uniform(-1, 1, (N, 1))).astype(np.float32))
+        for j in np.flatnonzero(term):
+            ends[str(info["termination_reason"][j])] += 1
+    v.close()
+    return {"env_steps": N * steps, "ends": dict(ends)}
+
+
 def measure() -> dict:
     t0 = time.perf_counter()
     res = {"forces": list(FORCES), "seeds": list(SEEDS)}
@@ -164,8 +183,13 @@ def measure() -> dict:
             )[0]
             res["thickness"].append(row)
     res["static_turned_normal"] = [static_authority("transpiration", F, form="turned_normal") for F in FORCES]
+    res["random_ends"] = [{"scale": a, **{fid: random_ends(fid, a) for fid in FIDELITIES}} for a in (1.0, 0.5)]
     res["seconds"] = time.perf_counter() - t0
     return res
+
+
+def _ends(ends: dict) -> str:
+    return ", ".join(f"{n} {k}" for k, n in sorted(ends.items())) or "none"
 
 
 def _pct(a, b):
@@ -289,10 +313,25 @@ def write_page(res: dict) -> str:
         " docs/flap_design/fidelity.md). The engine's condition is the first-order transpiration"
         " velocity d(U_t δn)/ds (U_t the undeformed body's surface speed in the step's flow, δn the"
         " nodes' normal displacement, differenced node to node): derived, not fitted. What is left"
-        " is its discretisation on the segment's coarse patch: it halves as the patch is refined"
-        " (the half_width rows) while the exact engine moves by 0.6 %, and it grows with the"
+        " is its discretisation on the segment's coarse patch: it shrinks to 0.6 of itself each"
+        " time the patch's panels are halved (the half_width rows) while the exact engine moves"
+        " by 0.6 %, and it grows with the"
         " force (rows 1-2: the patch's panels turn by up to 0.35 rad at F_max, past where the"
         " first order holds on a panel this long).",
+        "",
+        "## 6. The range under random actions",
+        "",
+        "Episode ends of 64 batched envs of the forcing id over 100 steps of uniformly random"
+        " actions (F_max = 0.25; seed 0): the segment's resonance, driven by actions that jump"
+        " every control step, turns its panels beyond the transpiration engine's 0.5 rad.",
+        "",
+        "| actions | env steps | exact | transpiration |",
+        "|---|---|---|---|",
+        *[
+            f"| ±{r['scale']:g} | {r['exact']['env_steps']} | {_ends(r['exact']['ends'])} |"
+            f" {_ends(r['transpiration']['ends'])} |"
+            for r in res.get("random_ends", [])
+        ],
         "",
         "**Verdict.** The transpiration engine is the first-order model it is meant to be (its"
         " compiled kernel equals its dense step to rounding; tests/test_transpiration.py), and it"
