@@ -72,11 +72,16 @@ def static_authority(fidelity, F, naca="0012", steps=800, form="first_order", ha
     for f in (0.0, F):
         m = FlutterModel(_fixed_config(fidelity, naca, half_width))
         m.transpiration_form = form
-        r = m.advance(steps, force=np.full(m.k, -1j * f), damping=np.full(m.k, 10.0))
-        if r.status != "ok":
-            raise RuntimeError(f"static run {fidelity} F = {f}: {r.message}")
-        m_hist = r.lift[-50:].mean()
-        out.append((m_hist, m.state.moment))
+        force, damping = np.full(m.k, -1j * f), np.full(m.k, 10.0)
+        r = m.advance(steps - 50, force=force, damping=damping)
+        lifts, moments = [], []
+        for _ in range(50):  # the last 50 steps' mean of both
+            r = m.advance(1, force=force, damping=damping)
+            if r.status != "ok":
+                raise RuntimeError(f"static run {fidelity} F = {f}: {r.message}")
+            lifts.append(m.state.lift)
+            moments.append(m.state.moment)
+        out.append((np.mean(lifts), np.mean(moments)))
     return out[1][0] - out[0][0], 0.5 * (out[1][1] - out[0][1])  # C_L = L, C_M = M / (q∞ c²) = M / 2
 
 
@@ -207,8 +212,9 @@ def write_page(res: dict) -> str:
         " the segment's deformation into the wall condition (the moved panels' turned normals, the"
         " wall's velocity and the first-order transpiration velocity) and the pressure (the turned"
         ' normals); `"exact"` moves the panels.'
-        " Every row is the v1 configuration (NACA 0012, the segment over x/c = 0.85-1 of both"
-        " surfaces); F is the force per point, F_max = 0.25 the v1 default.",
+        " Sections 1-4 and 6 are the v1 configuration (NACA 0012, the segment over x/c = 0.85-1 of"
+        " both surfaces); section 5 varies the section and the segment's patch. F is the force per"
+        " point, F_max = 0.25 the v1 default.",
         "",
         "Targets (the fixed-geometry issue): authority within 1 % at F_max/4 and 3 % at F_max; the"
         " uncontrolled cycle within 1 %; episode gains within 3 % or 0.003.",
@@ -229,8 +235,8 @@ def write_page(res: dict) -> str:
         "",
         f"## 2. Harmonic authority at the flutter frequency (ω_F = {res['omega']:.4f})",
         "",
-        "First harmonic of C_L and C_M per unit of the force's sin(ω_F t), magnitude and phase"
-        " (deg, against the force); the error is |H_t - H_e|/|H_e|.",
+        "The first harmonic of C_L and C_M under the force F sin(ω_F t) per point: its amplitude"
+        " and phase (deg, against the force); the error is |H_t - H_e|/|H_e|.",
         "",
         "| F | C_L exact | C_L transp. | error | C_M exact | C_M transp. | error |",
         "|---|---|---|---|---|---|---|",
@@ -295,9 +301,8 @@ def write_page(res: dict) -> str:
             f" {_pct(r['transpiration'], r['exact']):+.1f} % | {r['turned_normal']:.5f} |"
             f" {_pct(r['turned_normal'], r['exact']):+.1f} % |"
         )
-    errs = [abs(_pct(r["transpiration"][0], r["exact"][0])) for r in res["static"]]
-    errs += [abs(_pct(r["transpiration"][1], r["exact"][1])) for r in res["static"]]
-    lo_err, hi_err = min(errs), max(errs)
+    errs_L = [abs(_pct(r["transpiration"][0], r["exact"][0])) for r in res["static"]]
+    errs_M = [abs(_pct(r["transpiration"][1], r["exact"][1])) for r in res["static"]]
     n_ok = 0
     for r in res["episodes"]:
         ge, gt = r["exact"]["mean_gain"], r["transpiration"]["mean_gain"]
@@ -336,11 +341,13 @@ def write_page(res: dict) -> str:
         "**Verdict.** The transpiration engine is the first-order model it is meant to be (its"
         " compiled kernel equals its dense step to rounding; tests/test_transpiration.py), and it"
         " holds the uncontrolled cycle within the 1 % target; on the v1 segment (three panels per"
-        f" side on a 12 % section) its actuator authority is {lo_err:.0f}-{hi_err:.0f} % high, which misses"
+        f" side on a 12 % section) its actuator authority is {min(errs_L):.1f}-{max(errs_L):.1f} % high in"
+        f" lift ({min(errs_M):.1f}-{max(errs_M):.1f} % in moment), which misses"
         " the 1 % / 3 % targets; the episode gains are within the 3 % / 0.003 target in"
         f" {n_ok} of {len(res['episodes'])} rows (section 4). The v1 ids keep the exact engine as their"
         " default. What would meet the targets: a finer segment patch (half_width 12: 2 % at"
-        " small force, a contour of 138 panels instead of 102, about 1.8× the cost per substep),"
+        " small force, a contour of 138 panels instead of 102: the fixed n² product grows by"
+        " (139/103)² = 1.8, the per-panel arithmetic by 1.35; not measured),"
         " or the exact discrete system linearised about the undeformed contour (the first-order"
         " change of the moved rows and columns of the panel matrix and of the node potentials per"
         " unit displacement of each point: four real degrees of freedom for the v1 segment), or"

@@ -14,7 +14,9 @@ import numpy as np
 import pytest
 
 import flutter_env  # noqa: F401
+from flutter_env.aero.contour import FlowError
 from flutter_env.aero.inflow import Gust
+from flutter_env.aero.unsteady import Kinematics
 from flutter_env.envs.v1.config import v1_config
 from flutter_env.models import ConfigError, FlutterConfig, FlutterModel
 from flutter_env.models.unsteady import fast as uf
@@ -63,8 +65,19 @@ def test_compiled_transpiration_equals_its_dense_step(gust):
     assert ra.status == rb.status == "ok"
     tol = 10 * EPS * steps
     assert np.max(np.abs(ra.lift - rb.lift)) <= tol * _lift_scale(b)
+    # the points' positions are O(1); their displacements, what the flow changes, 1e-3
     assert np.max(np.abs(ra.xi - rb.xi)) <= tol * np.abs(rb.xi).max()
+    assert np.max(np.abs((ra.xi - a.xi_star) - (rb.xi - b.xi_star))) <= 1e-9 * np.abs(rb.xi - b.xi_star).max()
     assert np.max(np.abs(ra.q - rb.q)) <= tol * (1 + np.abs(rb.q).max())
+    # the run keeps b, not γ: handed back to the model, γ = B_u b is the dense step's γ to the
+    # conditioning of the solve (κ∞(A_u) times the rounding of b)
+    fa, fb = a.flow.state, b.flow.state
+    A_u = a._runner().geo.A_u
+    kappa = np.linalg.norm(A_u, np.inf) * np.linalg.norm(np.linalg.inv(A_u), np.inf)
+    assert np.max(np.abs(fa.gamma - fb.gamma)) <= kappa * tol * np.abs(fb.gamma).max()
+    assert abs(fa.circulation - fb.circulation) <= kappa * tol * np.abs(fb.gamma).max()
+    assert np.max(np.abs(fa.wake_G - fb.wake_G)) <= kappa * tol * np.abs(fb.gamma).max()
+    assert np.max(np.abs(fa.phi_hist[0] - fb.phi_hist[0])) <= tol * _lift_scale(b)
     # the contour never moved: the flow state keeps the undeformed nodes
     np.testing.assert_array_equal(b.flow.state.nodes, b.base_nodes)
     assert np.ptp(rb.q[:, 1]) > 1e-3 and np.abs(rb.xi - b.xi_star).max() > 1e-3
@@ -97,7 +110,7 @@ def test_turned_normals_alone_miss_the_surface_speed_by_the_thickness():
 
 def test_first_order_transpiration_converges_to_the_exact_engine():
     """With the transpiration velocity d(U_t δn)/ds the error left is the discretisation on the
-    segment's patch: it is a third of the turned normals' on the v1 patch and shrinks when the
+    segment's patch: 0.4 of the turned normals' on the v1 patch (below half), and it shrinks when the
     patch is refined (half_width 3 -> 6), while the exact engine itself moves by under 1 %."""
     exact3 = _static_authority(_fixed("0012", "exact"), 0.016)
     exact6 = _static_authority(_fixed("0012", "exact", half_width=6), 0.016)
@@ -136,8 +149,31 @@ def test_moved_panels_are_those_the_points_touch():
     R = moved_panels(m)
     z = m.nodes_for(m.xi_star + 0.01)
     turned = np.flatnonzero(np.abs(panel_rotations(m.base_nodes, z)) > 1e-12)
-    assert set(turned) <= set(R) and len(turned) > 0
+    assert set(turned) == set(R)
     assert np.all(np.diff(R) > 0)
+
+
+def test_panel_helpers_are_the_dense_flows_forms():
+    """The transpiration engine's precomputed forms: the paper constant as a linear form in γ,
+    the node-potential matrix as the fast engine's, node normals outward."""
+    from flutter_env.aero.kernels import paper_constant
+    from flutter_env.aero.panel import node_potential_matrix, paper_constant_weights, solve
+    from flutter_env.geometry import Airfoil
+    from flutter_env.models.unsteady.transpiration import node_normals
+
+    af = Airfoil.naca4("0012", n_panels=60, chord=2.0)
+    z = np.asarray(af.nodes, dtype=complex)
+    g = np.random.default_rng(0).normal(size=z.size)
+    w = paper_constant_weights(z)
+    assert abs(w @ g - paper_constant(z, g).real) <= 1e-13 * np.abs(w).sum() * np.abs(g).max()
+    sol = solve(z, 1.0, 0.1)
+    phi_sheet = node_potential_matrix(z) @ sol.gamma
+    phi_fs = (np.exp(-0.1j) * z).real
+    from flutter_env.aero.panel import node_potential
+
+    np.testing.assert_allclose(phi_fs + phi_sheet, node_potential(z, sol.gamma, 1.0, 0.1), rtol=0, atol=1e-12)
+    nn = node_normals(z)
+    assert np.all(((nn[1:-1] * np.conj(z[1:-1] - z.mean())).real) > 0)  # outward on a convex-ish section
 
 
 def test_fidelity_is_checked():
@@ -149,6 +185,15 @@ def test_fidelity_is_checked():
         gym.make("AirfoilFlutter-v1", fidelity="fast")
     with pytest.raises(ValueError, match="the env's own argument"):
         gym.make("AirfoilFlutter-v1", model_options={"fidelity": "transpiration"})
+    with pytest.raises(ConfigError, match='needs wake="body"'):
+        v1_config(fidelity="transpiration", wake="inertial")
+    m = FlutterModel(v1_config(fidelity="transpiration"))
+    with pytest.raises(ValueError, match="transpiration_form must be"):
+        m.transpiration_form = "first order"
+    with pytest.raises(ValueError, match="belongs to"):
+        FlutterModel(v1_config()).transpiration_form = "turned_normal"
+    with pytest.raises(FlowError, match="node_offset must be"):
+        m.flow.step(Kinematics(), node_offset=np.zeros(m.base_nodes.size))
     # the v1 ids keep the exact path (their agents and recorded evaluations)
     assert gym.make("AirfoilFlutterForcing-v1").unwrapped.config.fidelity == "exact"
 
@@ -171,7 +216,7 @@ def test_vector_env_equals_single_envs_on_transpiration():
             assert abs(rv[j] - r) <= 1e-12 * max(1.0, abs(info["lift"]))
             assert tv[j] == t
     venv.close()
-    assert isinstance(singles[0].unwrapped._batch.run.kernel, type(uf.advance_transpiration))
+    assert venv.unwrapped.batch.run.kernel is uf.advance_transpiration
 
 
 _LOADED_FAMILIES = r"""

@@ -41,7 +41,8 @@ PHI_GAUGES = ("paper", "infinity")
 SOLVERS = ("fast", "dense")
 #: How the unsteady model treats the segment's deformation: "exact" moves the panels (the
 #: reference); "transpiration" keeps the undeformed contour and carries the deformation in the
-#: wall condition (first order: the turned normal and the wall's velocity).
+#: wall condition (first order: the turned normal, the wall's velocity and the transpiration
+#: velocity d(U_t δn)/ds; flutter_env.models.unsteady.transpiration).
 FIDELITIES = ("exact", "transpiration")
 SPEED_READINGS = ("gamma", "velocity")
 FORCE_SCALES = ("tributary", "c3_chord2", "c3_chord1")
@@ -187,8 +188,9 @@ class FlutterConfig:
         contour (the reference, any deformation the rods allow); "transpiration" keeps
         the undeformed contour, its matrix factored once, and puts the segment's
         deformation into the wall condition and the pressure to first order (the
-        deformed panels' normals and the wall's velocity at the fixed collocation
-        points): several times faster, valid for small deformations (each moved panel
+        deformed panels' normals, the wall's velocity and the transpiration velocity
+        d(U_t δn)/ds at the fixed collocation points; the body-frame wake only): about
+        8× faster batched (docs/transpiration.md), valid for small deformations (each moved panel
         turned by at most :data:`~flutter_env.models.unsteady.transpiration.MAX_ROTATION`;
         beyond it a run stops with an error that points at "exact").
     max_displacement : float or None
@@ -319,6 +321,11 @@ class FlutterConfig:
             raise ConfigError(f"gust must be a flutter_env.aero.inflow.Gust or None, got {self.gust!r}")
         if self.wake not in WAKE_MODELS:
             raise ConfigError(f"wake must be one of {WAKE_MODELS}, got {self.wake!r}")
+        if self.fidelity == "transpiration" and self.wake != "body":
+            raise ConfigError(
+                f'fidelity="transpiration" needs wake="body" (its wake is the flat body-frame one about the'
+                f" undeformed contour), got wake={self.wake!r}"
+            )
         if self.far_wake not in ("exponential", "none"):
             raise ConfigError(f'far_wake must be "exponential" or "none", got {self.far_wake!r}')
         if self.far_wake == "exponential" and self.wake != "body":

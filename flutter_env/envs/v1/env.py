@@ -222,7 +222,7 @@ class SectionFlutterEnv(gym.Env):
     undeformed contour and carries the deformation in the wall condition
     (:mod:`flutter_env.models.unsteady.transpiration`): about 8× faster batched, with the
     uncontrolled cycle within 0.3 % of the exact engine and the actuator's authority
-    5–7 % higher (docs/transpiration.md). A panel turned beyond
+    6–7 % higher in lift (docs/transpiration.md). A panel turned beyond
     its first-order range ends the episode ("transpiration_range", the message points
     at the exact engine): a held push stays inside it, actions that jump every step at
     full scale do not always (docs/transpiration.md, section 6).

@@ -3,14 +3,15 @@ transpiration fidelity, one kernel family of its own): ``advance_transpiration``
 environments of one configuration over whole control steps. Its arrays and the first-order
 model are described in :mod:`flutter_env.models.unsteady.transpiration`, which builds them.
 
-Per substep and environment: the mechanics' predictor (as the exact path's), the moved
-panels' directions (the wall condition's and the pressure's normals), the base flow's
-right-hand side with the fixed wake influences, then γ0 = B_u b0 for the block, the base
-flow's surface speed on the moved panels and their rows' change (the turned normal, the
-wall's velocity, the transpiration velocity), γ = γ0 + B_u[:, R] Δb, and φ = Q γ + … for the
-block; the loads on the fixed panels with the turned normals,
-the points' loads on the deformed contour, the section's corrector. No matrix changes, so
-there is no update to refuse and no fallback.
+Per substep and environment: the mechanics' predictor (shared with the exact kernel), the
+moved panels' directions (the wall condition's and the pressure's normals), the base flow's
+right-hand side b0 with the fixed wake influences; for the block, the base flow's sheet
+potentials (Q B_u) b0 in one fixed product; then the base flow's surface speed on the moved
+panels, their rows' change Δb (the turned normal, the wall's velocity, the transpiration
+velocity), b = b0 + Δb and its potentials and circulation by the precomputed columns; the
+loads on the fixed panels with the turned normals, the points' loads on the deformed contour,
+the section's corrector. No matrix changes, so there is no update to refuse and no fallback.
+The run's ``gamma`` array holds b (γ = B_u b).
 """
 
 from __future__ import annotations
@@ -181,12 +182,12 @@ def advance_transpiration(
                     turn = ee * np.conj(g.e0[kk])
                     th[b, j] = np.arctan2(turn.imag, turn.real)
                     ang = abs(th[b, j])
-                    if not ang <= worst:
+                    if ang > worst:
                         worst = ang
                         wj = kk
                 if worst > stats[e, 0]:
                     stats[e, 0] = worst
-                if not worst <= tr.max_rotation:
+                if worst > tr.max_rotation:  # (a non-finite state goes on to step_checks: non_finite)
                     status[e] = STATUS_TRANSPIRATION
                     fail[e, 0] = (nstep[e] + 1) * dt
                     fail[e, 1] = wj
@@ -303,7 +304,7 @@ def advance_transpiration(
                     for i in range(n1):
                         qg[i] += db * Qj[i]
                 Gsum[b] = Gb
-            # -- phase D: the wake, φ, the pressure, the loads, the checks, the commit
+            # -- phase C: the wake, φ, the pressure, the loads, the checks, the commit
             for b in range(nb):
                 if not run[b]:
                     continue

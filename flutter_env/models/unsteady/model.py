@@ -116,10 +116,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         self.state: UnsteadyState | None = None
         self._steady = None
         self._run = None  # the compiled path's arrays (N = 1), built on first use
-        #: the transpiration fidelity's wall condition: "first_order" (the transpiration velocity
-        #: d(U_t δn)/ds, the compiled path's) or "turned_normal" (the turned normals alone: the
-        #: ablation of docs/transpiration.md, dense steps only)
-        self.transpiration_form = "first_order"
+        self._transpiration_form = "first_order"
         self.reset()
 
     # -- geometry and loads -------------------------------------------------------------
@@ -208,6 +205,7 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         """Start at ξ = ξ* + ξ̂ (v = 0) and, for the typical section, (h, α, ḣ, α̇) =
         ``section_state`` (default: at rest at the spring's zero α0), in the steady flow
         about the initial shape (no shed vorticity; its starting vortex at infinity)."""
+        cfg = self.config
         xh = self.segment.perturbation(perturbation)
         xi = self.xi_star + xh
         if self.section and section_state is not None:
@@ -222,7 +220,16 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
             # forget the shed vorticity (a start from a steady state of that shape)
             flow = UnsteadyFlow(self.base_nodes, self.flow_config, kin, start="steady", gust=self._gust)
         probe = flow.copy()
-        step = probe.step(kin, nodes=self.nodes_for(xi), node_velocity=np.zeros(self.base_nodes.size))
+        nodes = self.nodes_for(xi)
+        still = np.zeros(self.base_nodes.size)
+        if cfg.fidelity == "transpiration":  # the initial loads of the engine's own wall condition
+            rotation = panel_rotations(self.base_nodes, nodes)
+            check_rotation(0.0, rotation)
+            step = probe.step(
+                kin, node_velocity=still, panel_rotation=rotation, node_offset=node_offsets(self.base_nodes, nodes)
+            )
+        else:
+            step = probe.step(kin, nodes=nodes, node_velocity=still)
         self.flow = flow
         qdd = np.zeros(2)
         st = self._sample(0.0, 0, xi, np.zeros(self.k, dtype=complex), q, qd, qdd, flow, step)
@@ -230,6 +237,21 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
             st.qdd = self._section_accel(q, qd, st.section_force)
         self.state = st
         return st
+
+    @property
+    def transpiration_form(self) -> str:
+        """The transpiration fidelity's wall condition: ``"first_order"`` (default: the
+        transpiration velocity d(U_t δn)/ds, the compiled path's) or ``"turned_normal"`` (the
+        turned normals alone, the ablation of docs/transpiration.md; dense steps only)."""
+        return self._transpiration_form
+
+    @transpiration_form.setter
+    def transpiration_form(self, form: str) -> None:
+        if form not in ("first_order", "turned_normal"):
+            raise ValueError(f'transpiration_form must be "first_order" or "turned_normal", got {form!r}')
+        if form != "first_order" and self.config.fidelity != "transpiration":
+            raise ValueError('transpiration_form "turned_normal" belongs to fidelity="transpiration"')
+        self._transpiration_form = form
 
     @property
     def gust(self):
@@ -469,10 +491,6 @@ class UnsteadyFlutterModel(FlutterModel, family="unsteady"):
         if cfg.fidelity == "transpiration":  # the undeformed contour, the deformation in the wall condition
             rotation = panel_rotations(self.base_nodes, nodes)
             check_rotation((st.n + 1) * dt, rotation)
-            if self.transpiration_form not in ("first_order", "turned_normal"):
-                raise ValueError(
-                    f'transpiration_form must be "first_order" or "turned_normal", got {self.transpiration_form!r}'
-                )
             offset = node_offsets(self.base_nodes, nodes) if self.transpiration_form == "first_order" else None
             step = self.flow.step(kin, node_velocity=v_wall, panel_rotation=rotation, node_offset=offset)
         else:

@@ -25,12 +25,13 @@ force) aeroelastic codes keep the geometry fixed and move the boundary condition
   exact path; the wake, the far-wake filter, the unsteady Kutta condition and ∂φ/∂t at
   the fixed nodes are the exact path's about the undeformed contour.
 
-The matrix A_u (Kelvin eliminated) is inverted once; a substep is a product with B_u and
-one with the node-potential matrix per block of environments, plus the fixed wake
-influences (:mod:`.kernel_transpiration`). The first-order model stops a run whose moved
-panel turns by more than :data:`MAX_ROTATION` (status ``STATUS_TRANSPIRATION``; its
-message points at ``fidelity="exact"``). docs/benchmarks.md gives its error against the
-exact path and its speed.
+The matrix A_u (Kelvin eliminated) is inverted once and folded into the node-potential
+matrix: a substep is one fixed product per block of environments, (Q B_u) b0 (the run keeps
+the right-hand side b, γ = B_u b, which it hands to the dense model converted), plus the moved
+rows' columns for the deformation's share of b (:mod:`.kernel_transpiration`). The
+first-order model stops a run whose moved panel turns by more than :data:`MAX_ROTATION`
+(status ``STATUS_TRANSPIRATION``; its message points at ``fidelity="exact"``).
+docs/transpiration.md gives its error against the exact path, docs/benchmarks.md its speed.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ __all__ = [
 #: The largest turn (rad) of a moved panel the transpiration engine accepts, that of the flow's
 #: transpiration condition (:meth:`~flutter_env.aero.unsteady.UnsteadyFlow.step`). The v1
 #: segment's full push (F_max = 0.25) turns its steepest panel by 0.35 rad held and 0.40 rad
-#: in the overshoot of a step; docs/benchmarks.md measures the error there.
+#: in the overshoot of a step. It is a bound on the condition's validity, not on its accuracy:
+#: docs/transpiration.md measures the error grow with the turn (6 % at F_max/4, 7 % at F_max).
 MAX_ROTATION = 0.5
 
 TStructure = namedtuple(
@@ -133,7 +135,7 @@ def transpiration_message(t: float, panel: int, value: float, limit: float = MAX
 class TranspirationEngine:
     """The precomputed arrays of one unsteady configuration on its undeformed contour
     (``model`` an :class:`~flutter_env.models.unsteady.model.UnsteadyFlutterModel`, body-frame
-    wake): :func:`~flutter_env.models.unsteady.fast.flow_geometry` with the node-potential
+    wake): :func:`~flutter_env.models.unsteady.arrays.flow_geometry` with the node-potential
     matrix less the paper constant's linear form, and the moved panels."""
 
     def __init__(self, model):
@@ -143,6 +145,12 @@ class TranspirationEngine:
         self.geo = geo = flow_geometry(model, Q, np.zeros((5, 0)))
         R = moved_panels(model)
         n = z.size - 1
+        moved = np.asarray(model.segment.changed_nodes())
+        if moved.min() <= 0 or moved.max() >= n:
+            raise ValueError(
+                "the transpiration engine needs the segment's moved nodes inside the contour (not the trailing"
+                ' edge, nodes 0 and n: a moving edge needs the wake displaced too); use fidelity="exact"'
+            )
         slot_of = np.full(n, -1, dtype=np.int64)
         slot_of[R] = np.arange(R.size)
         RN = np.unique(np.concatenate([R, R + 1])).astype(np.int64)
