@@ -258,3 +258,14 @@ def test_an_env_loads_only_its_kernel_family(env_id, kwargs, loaded):
     )
     assert p.returncode == 0, p.stderr[-2000:]
     assert json.loads(p.stdout.strip().splitlines()[-1]) == loaded
+
+
+def test_a_non_finite_state_is_reported_as_such():
+    """A non-finite point is STATUS_NON_FINITE in the compiled run (not the range check's
+    status, whose angle would be NaN too), before anything is committed."""
+    m = FlutterModel(v1_config(fidelity="transpiration"))
+    run = uf.UnsteadyRun(m, 1)
+    run.load(0, m)
+    run.xi[0, :] = complex(np.nan, 0.0)  # (every moved panel: their turns are NaN)
+    run.run(3, np.ones(1, dtype=bool))
+    assert int(run.status[0]) == uf.STATUS_NON_FINITE and int(run.n_done[0]) == 0
