@@ -269,3 +269,32 @@ def test_a_non_finite_state_is_reported_as_such():
     run.xi[0, :] = complex(np.nan, 0.0)  # (every moved panel: their turns are NaN)
     run.run(3, np.ones(1, dtype=bool))
     assert int(run.status[0]) == uf.STATUS_NON_FINITE and int(run.n_done[0]) == 0
+
+
+@pytest.mark.parametrize("fidelity", ["exact", "transpiration"])
+def test_an_environment_at_its_own_speed_is_a_run_built_at_that_speed(fidelity):
+    """UnsteadyRun.set_speed (the v2 envelope: one batch, each env its own U/U_F) changes only
+    the section's springs and damping: an env moved from U/U_F 1.1 to 1.3 steps as a run whose
+    configuration is at 1.3 (the same sums in the same order: equal to a few ulps of the terms),
+    and its neighbour at 1.1 is a different motion."""
+    c11, c13 = v1_config(U_ratio=1.1, fidelity=fidelity), v1_config(U_ratio=1.3, fidelity=fidelity)
+    runs = []
+    for cfg, n in ((c11, 2), (c13, 1)):
+        m = FlutterModel(cfg)
+        m.reset(section_state=(0.0, 0.08, 0.0, 0.0))
+        run = uf.UnsteadyRun(m, n)
+        for e in range(n):
+            run.load(e, m)
+        runs.append(run)
+    mixed, own = runs
+    mixed.set_speed(1, c13.U_star)
+    np.testing.assert_array_equal(mixed.qdd[1], own.qdd[0])
+    mixed.run(100, np.ones(2, dtype=bool))
+    own.run(100, np.ones(1, dtype=bool))
+    assert (mixed.status == 0).all() and own.status[0] == 0
+    scale = np.abs(own.rec_lift[0]).max() + 1.0
+    np.testing.assert_allclose(mixed.rec_lift[1, :100], own.rec_lift[0, :100], rtol=0, atol=1e-12 * scale)
+    np.testing.assert_allclose(mixed.q[1], own.q[0], rtol=0, atol=1e-13)
+    assert abs(mixed.q[0, 1] - mixed.q[1, 1]) > 1e-3  # the speed matters
+    with pytest.raises(ValueError, match="U_star"):
+        mixed.set_speed(0, float("nan"))

@@ -36,6 +36,8 @@ codes (``STATUS_*``, :mod:`flutter_env._status`) are re-exported here.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..._numba import BLOCK, KERNEL_FAMILIES, run_blocks
@@ -52,6 +54,7 @@ from ..._status import (
 from ...aero.lowrank import FastEngine
 from ...aero.lowrank_update import Structure
 from ...aero.unsteady import Kinematics
+from ...structure.section import SectionBody
 from .arrays import PITCH_RANGE, UGeometry, flow_geometry
 from .kernel import advance_unsteady
 from .kernel_transpiration import advance_transpiration
@@ -110,6 +113,10 @@ class UnsteadyEngine:
         self.st_qs = st  # the panel rows only, for the pair kernels
 
 
+def _section_row(k_h, k_alpha, C) -> np.ndarray:
+    return np.array([k_h, k_alpha, C[0, 0], C[0, 1], C[1, 0], C[1, 1]], dtype=float)
+
+
 def displaced_structure(model, engine: FastEngine):
     """The fast engine's structure of the nodes a displaced segment moves."""
     return engine.structure(model.segment.changed_nodes())
@@ -162,11 +169,32 @@ class UnsteadyRun:
         self.gust_code = np.zeros(N, dtype=np.int64)
         self.gust_par = np.zeros((N, 7))
         self.gust_samples = np.zeros((N, 2))
+        # each environment's section springs and damping (k_h, k_α, C_s row by row): the
+        # configuration's, or another flight speed's (set_speed)
+        self.sec_par = np.zeros((N, 6))
+        self.sec_par[:] = _section_row(self.geo.k_h, self.geo.k_alpha, self.geo.C_s)
+        self._body = (model.config, model.b, model.xi_star) if model.section else None
         self.status = np.zeros(N, dtype=np.int64)
         self.n_done = np.zeros(N, dtype=np.int64)
         self.fail = np.zeros((N, 4))
         self.stats = np.zeros((N, 3))
         self._rec = 0
+
+    def set_speed(self, e: int, U_star: float) -> None:
+        """Environment e flies at U/(b ω_α) = ``U_star``: with U∞ and the flow fixed, the section's
+        springs and structural damping are those of ω_α = U∞/(b U_star) (its mass matrix is
+        independent of the speed). The configuration's own U_star gives the same numbers bit
+        for bit. The section's acceleration is made consistent with the new springs (from the
+        last solve's section force, as a model's reset does)."""
+        if self._body is None:
+            raise ValueError("set_speed needs the typical section (structure='typical_section')")
+        cfg, b, points = self._body
+        U_star = float(U_star)
+        if not (math.isfinite(U_star) and U_star > 0):
+            raise ValueError(f"U_star must be a finite number > 0, got {U_star!r}")
+        body = SectionBody(cfg.section, b, cfg.rho, cfg.U_inf / (b * U_star), cfg.mass, points)
+        self.sec_par[e] = _section_row(body.k_h, body.k_alpha, body.C)
+        self.qdd[e] = body.accel(self.q[e], self.qd[e], self.sec_force[e])
 
     def set_gust(self, e: int, gust) -> None:
         """Environment e's gust: a :class:`~flutter_env.aero.inflow.Gust` or None. A sampled
@@ -280,6 +308,7 @@ class UnsteadyRun:
             self.gust_code,
             self.gust_par,
             self.gust_samples,
+            self.sec_par,
             self.rec_lift,
             self.rec_v,
             self.rec_xi,

@@ -81,7 +81,7 @@ def _slot_potential(zx, zy, ax, ay, bx, by):
 
 
 @jit_helper
-def _restoring(g, a):
+def _restoring(g, k_alpha, a):
     """k_α F(α) (section.pitch_restoring_function: freeplay gap then cubic)."""
     s = a - g.alpha0
     dlt = g.freeplay
@@ -90,13 +90,13 @@ def _restoring(g, a):
         d = s - dlt
     elif s < -dlt:
         d = s + dlt
-    return g.k_alpha * (d + g.beta * d * d * d)
+    return k_alpha * (d + g.beta * d * d * d)
 
 
 @jit_helper
-def _section_accel(g, q, qd, F, out):
-    r0 = F[0] - (g.C_s[0, 0] * qd[0] + g.C_s[0, 1] * qd[1]) - g.k_h * q[0]
-    r1 = F[1] - (g.C_s[1, 0] * qd[0] + g.C_s[1, 1] * qd[1]) - _restoring(g, q[1])
+def _section_accel(g, sp, q, qd, F, out):
+    r0 = F[0] - (sp[2] * qd[0] + sp[3] * qd[1]) - sp[0] * q[0]
+    r1 = F[1] - (sp[4] * qd[0] + sp[5] * qd[1]) - _restoring(g, sp[1], q[1])
     out[0] = g.Minv_s[0, 0] * r0 + g.Minv_s[0, 1] * r1
     out[1] = g.Minv_s[1, 0] * r0 + g.Minv_s[1, 1] * r1
 
@@ -269,23 +269,24 @@ def section_forces(g, F_in, Mom, Fp, xi_new, Fact, rot, Fsec):
 
 
 @jit_helper
-def correct_section(g, q, qd, qdd, q_new, qd_half, Fsec, accel):
-    """The section's velocity Verlet corrector (SectionBody.correct), in place."""
+def correct_section(g, sp, q, qd, qdd, q_new, qd_half, Fsec, accel):
+    """The section's velocity Verlet corrector (SectionBody.correct), in place; ``sp`` the
+    environment's springs and damping (k_h, k_α, C_s row by row: UnsteadyRun.sec_par)."""
     dt = g.dt
-    lhs00 = 2.0 * g.M_s[0, 0] / dt + g.C_s[0, 0]
-    lhs01 = 2.0 * g.M_s[0, 1] / dt + g.C_s[0, 1]
-    lhs10 = 2.0 * g.M_s[1, 0] / dt + g.C_s[1, 0]
-    lhs11 = 2.0 * g.M_s[1, 1] / dt + g.C_s[1, 1]
+    lhs00 = 2.0 * g.M_s[0, 0] / dt + sp[2]
+    lhs01 = 2.0 * g.M_s[0, 1] / dt + sp[3]
+    lhs10 = 2.0 * g.M_s[1, 0] / dt + sp[4]
+    lhs11 = 2.0 * g.M_s[1, 1] / dt + sp[5]
     r0 = (2.0 / dt) * (g.M_s[0, 0] * qd_half[0] + g.M_s[0, 1] * qd_half[1]) + Fsec[0]
     r1 = (2.0 / dt) * (g.M_s[1, 0] * qd_half[0] + g.M_s[1, 1] * qd_half[1]) + Fsec[1]
-    r0 -= g.k_h * q_new[0]
-    r1 -= _restoring(g, q_new[1])
+    r0 -= sp[0] * q_new[0]
+    r1 -= _restoring(g, sp[1], q_new[1])
     det = lhs00 * lhs11 - lhs01 * lhs10
     qd[0] = (lhs11 * r0 - lhs01 * r1) / det
     qd[1] = (lhs00 * r1 - lhs10 * r0) / det
     q[0] = q_new[0]
     q[1] = q_new[1]
-    _section_accel(g, q, qd, Fsec, accel)
+    _section_accel(g, sp, q, qd, Fsec, accel)
     qdd[0] = accel[0]
     qdd[1] = accel[1]
 
@@ -369,6 +370,7 @@ def advance_unsteady(
     gust_code,
     gust_par,
     gust_samples,
+    sec_par,
     rec_lift,
     rec_v,
     rec_xi,
@@ -388,7 +390,8 @@ def advance_unsteady(
     t_{n-1} (BDF2); the step index; the loads of the last solve; the gust
     (``gust_code`` (N,): 0 none, else :data:`~flutter_env.aero.inflow.GUST_KINDS`;
     ``gust_par`` (N, 7): w0, x_ref, t0, parameter, origin, spacing, the record's
-    length; ``gust_samples`` (N, M), read at t_{n+1} = (step + 1)Δt). Records per
+    length; ``gust_samples`` (N, M), read at t_{n+1} = (step + 1)Δt); ``sec_par`` (N, 6): each
+    environment's section springs and damping (UnsteadyRun.set_speed: its own flight speed). Records per
     substep: lift, v, ξ, q. ``fail`` (N, 4): the failing state's t, point, value, pitch;
     ``stats`` (N, 3): largest η, cond₁ K, refinements."""
     N = xi.shape[0]
@@ -748,7 +751,7 @@ def advance_unsteady(
                     continue
                 # commit: the section's corrector, then the state
                 if g.section:
-                    correct_section(g, q[e], qd[e], qdd[e], q_new[b], qd_half[b], Fsec, accel)
+                    correct_section(g, sec_par[e], q[e], qd[e], qdd[e], q_new[b], qd_half[b], Fsec, accel)
                 commit_points(
                     g, e, s, xi_new[b], v_new[b], Fp, Fsec, phi, dph, xi, v, q, qd, point_load, sec_force, phi_pts,
                     dphi_pts, rec_v, rec_xi, rec_q, rec_qd, rec_phi, rec_dphi,

@@ -70,6 +70,7 @@ def advance_transpiration(
     gust_code,
     gust_par,
     gust_samples,
+    sec_par,
     rec_lift,
     rec_v,
     rec_xi,
@@ -387,7 +388,7 @@ def advance_transpiration(
                     run[b] = False
                     continue
                 if g.section:
-                    correct_section(g, q[e], qd[e], qdd[e], q_new[b], qd_half[b], Fsec, accel)
+                    correct_section(g, sec_par[e], q[e], qd[e], qdd[e], q_new[b], qd_half[b], Fsec, accel)
                 commit_points(
                     g, e, s, xi_new[b], v_new[b], Fp, Fsec, phi, dph, xi, v, q, qd, point_load, sec_force, phi_pts,
                     dphi_pts, rec_v, rec_xi, rec_q, rec_qd, rec_phi, rec_dphi,
