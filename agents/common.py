@@ -24,8 +24,15 @@ from flutter_env.errors import SimulationError
 
 from .errors import AgentError
 
-ENV_IDS = ("AirfoilFlutter-v0", "AirfoilFlutterForcing-v0", "AirfoilFlutter-v1", "AirfoilFlutterForcing-v1")
-#: The env classes every id the agents accept must make (the paper's model, v0; the typical section, v1).
+ENV_IDS = (
+    "AirfoilFlutter-v0",
+    "AirfoilFlutterForcing-v0",
+    "AirfoilFlutter-v1",
+    "AirfoilFlutterForcing-v1",
+    "AirfoilFlutterForcing-v2",
+)
+#: The env classes every id the agents accept must make (the paper's model, v0; the typical
+#: section, v1; the section over the flight envelope, v2).
 ENTRY_POINTS = tuple(env for env, _ in flutter_env.ENTRY_POINTS.values())
 
 

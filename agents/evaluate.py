@@ -79,6 +79,12 @@ def _record(seed, gains, rewards, disp, energy, times, lifts, info, terminated, 
         "lco_amplitude": lco_amplitude(np.array(disp)),
         "actuator_energy": energy,
     }
+    # the v2 reward's terms (their episode means) and the episode's flight speed
+    for key in ("fatigue", "effort"):
+        if f"episode_mean_{key}" in info:
+            rec[f"mean_{key}"] = float(info[f"episode_mean_{key}"])
+    if "air_data" in info:
+        rec["U_ratio"] = float(info["U_ratio"])
     if keep_history:
         rec["history"] = {"time": times, "lift_gain": gains, "lift": lifts, "displacement": np.array(disp)}
     return rec
@@ -147,11 +153,21 @@ def _episode(task) -> dict:
         env.close()
 
 
+def protocol_defaults(env_id: str) -> tuple[int, int]:
+    """(episodes, first seed) when the caller gives none: the v2 ids' evaluation protocol
+    (flutter_env.envs.v2.config: 100 episodes on seeds 10000-10099), else 20 from seed 0."""
+    if env_id.endswith("-v2"):
+        from flutter_env.envs.v2.config import EVALUATION_EPISODES, EVALUATION_SEED
+
+        return EVALUATION_EPISODES, EVALUATION_SEED
+    return 20, 0
+
+
 def evaluate(
     env_id: str,
     policy_spec: str,
-    episodes: int = 20,
-    seed: int = 0,
+    episodes: int | None = None,
+    seed: int | None = None,
     env_kwargs=None,
     keep_history: bool = False,
     verbose: bool = True,
@@ -166,9 +182,15 @@ def evaluate(
     by default, local processes (``workers`` of them; 1: in this process). Each
     episode makes its own env and policy (a ``random`` policy draws from a
     generator seeded by the episode's seed), so the results do not depend on
-    where or in which order the episodes run.
+    where or in which order the episodes run. ``episodes`` and ``seed`` default to
+    :func:`protocol_defaults` (on the v2 ids, their evaluation protocol).
     """
     check_env_id(env_id)
+    default_episodes, default_seed = protocol_defaults(env_id)
+    episodes = default_episodes if episodes is None else episodes
+    seed = default_seed if seed is None else seed
+    if isinstance(episodes, bool) or not isinstance(episodes, (int, np.integer)):
+        raise AgentError(f"episodes must be an integer >= 1, got {episodes!r}")
     episodes = int(episodes)
     if episodes < 1:
         raise AgentError(f"episodes must be >= 1, got {episodes!r}")
@@ -183,7 +205,7 @@ def evaluate(
         env.close()
     tasks = [(env_id, policy_spec, int(seed) + i, env_kwargs, keep_history) for i in range(episodes)]
     t0 = time.perf_counter()
-    if env_id.endswith("-v1") and executor is None and workers in (None, 1):
+    if env_id.endswith(("-v1", "-v2")) and executor is None and workers in (None, 1):
         records = run_episodes_batched(env_id, policy_spec, [t[2] for t in tasks], env_kwargs, keep_history)
     else:
         desc = f"{policy_spec} episodes"
@@ -208,6 +230,11 @@ def evaluate(
         "mean_reward": rewards.mean,
         "mean_reward_ci95": rewards.half_width,
         "lco_amplitude": float(np.mean([r["lco_amplitude"] for r in records])),
+        **{
+            f"mean_{key}": float(np.mean([r[f"mean_{key}"] for r in records]))
+            for key in ("fatigue", "effort")
+            if all(f"mean_{key}" in r for r in records)
+        },
         "actuator_energy": float(np.mean([r["actuator_energy"] for r in records])),
         "episode_length": float(np.mean([r["length"] for r in records])),
         "wall_time_s": wall,
@@ -282,11 +309,18 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--policy",
         default="uncontrolled",
-        help="uncontrolled | random | constant:<v> | feedback:<gains> | lqr[:q_h,q_alpha,r] (v1) | ppo:<path>"
-        " | sac:<path> | td3:<path> (default: %(default)s)",
+        help="uncontrolled | random | constant:<v> | feedback:<gains> | lqr[:q_h,q_alpha,r] (v1, v2)"
+        " | trim-lqr[:trim,q_h,q_alpha,r] (v2) | ppo:<path> | sac:<path> | td3:<path> (default: %(default)s)",
     )
-    ap.add_argument("--episodes", type=positive_int, default=20)
-    ap.add_argument("--seed", type=seed_int, default=0, help="seed of the first episode (>= 0)")
+    ap.add_argument(
+        "--episodes", type=positive_int, default=None, help="default 20; on the v2 ids their protocol's 100"
+    )
+    ap.add_argument(
+        "--seed",
+        type=seed_int,
+        default=None,
+        help="seed of the first episode (>= 0; default 0, on the v2 ids their protocol's 10000)",
+    )
     ap.add_argument("--json", help="write the results here")
     ap.add_argument("--plot", help="write a PNG of the first episodes here")
     ap.add_argument("--env-kwargs", default="{}", help="JSON dict of keyword arguments for gym.make")
@@ -318,7 +352,12 @@ def main(argv=None) -> int:
         f"{result['env_id']}  policy {result['policy']}: mean lift gain {result['mean_lift_gain']:+.4e}"
         f" ± {result['ci95']:.2e} (95 % CI, {result['episodes']} episodes);"
         f" mean reward per step {result['mean_reward']:+.4e} ± {result['mean_reward_ci95']:.2e};"
-        f" LCO amplitude {_amplitude_text(result['env_id'], result['lco_amplitude'])};"
+        + (
+            f" mean fatigue {result['mean_fatigue']:.4g}; mean effort {result['mean_effort']:.4g};"
+            if "mean_fatigue" in result
+            else ""
+        )
+        + f" LCO amplitude {_amplitude_text(result['env_id'], result['lco_amplitude'])};"
         f" actuator energy {result['actuator_energy']:.4g};"
         f" mean length {result['episode_length']:.1f} steps"
     )

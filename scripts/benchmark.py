@@ -64,6 +64,10 @@ Sections (``--sections``, default all):
     fresh ``NUMBA_CACHE_DIR`` and ``FLUTTER_ENV_CACHE_DIR``: import, ``gym.make`` + ``reset`` +
     one ``step``, then the same in a second process on the warm caches) for the
     transpiration env, the exact one and AirfoilFlutter-v0, each in its own fresh cache.
+(j) an AirfoilFlutterForcing-v2 env step against an AirfoilFlutterForcing-v1 step on the same
+    engine (``fidelity="transpiration"``, von Kármán turbulence, v2's segment damping), random
+    actions, blocks alternating, ratio block by block: one ``gym.make`` env and the batched
+    vector env at N = 64 (v2's envs each at their own speed).
 
 Timings on a shared machine are noisy: every figure is a median over
 repeated blocks, compared things alternate block by block, ratios are taken
@@ -105,7 +109,7 @@ def _parse(argv=None):
     p.add_argument("--kernel-threads", default="1,2", help="numba kernel thread counts for (b) (default 1,2)")
     p.add_argument("--profile", action="store_true", help="also profile a v1 vector-env step and a v1 substep")
     p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (a) (n = 8 P)")
-    p.add_argument("--sections", default="abcdefghi", help="which sections to run, e.g. 'be' (default: abcdefghi)")
+    p.add_argument("--sections", default="abcdefghij", help="which sections to run, e.g. 'be' (default: abcdefghij)")
     return p.parse_args(argv)
 
 
@@ -1197,6 +1201,70 @@ def bench_transpiration(quick: bool) -> dict:
     return out
 
 
+def bench_v2(quick: bool) -> dict:
+    """(j) an AirfoilFlutterForcing-v2 env step against an AirfoilFlutterForcing-v1 step on the same
+    engine (transpiration) with the same turbulence, blocks alternating: one env, and N = 64 batched."""
+    import gymnasium as gym
+
+    import flutter_env  # noqa: F401
+
+    repeats = 2 if quick else 5
+    block = 1.0 if quick else 2.5
+    v1_kw = {"fidelity": "transpiration", "gust": "von_karman", "segment_damping": 5.0}
+    rng = np.random.default_rng(0)
+    out = {"v1_kwargs": v1_kw, "repeats": repeats}
+    envs = {"v1": gym.make("AirfoilFlutterForcing-v1", **v1_kw), "v2": gym.make("AirfoilFlutterForcing-v2")}
+    for e in envs.values():
+        e.reset(seed=0)
+        e.step(np.array([0.3], dtype=np.float32))
+    ms = {k: [] for k in envs}
+    for _ in range(repeats):
+        for k, e in envs.items():
+            steps, t = 0, time.perf_counter()
+            while time.perf_counter() - t < 0.5 * block:
+                _, _, term, trunc, _ = e.step(np.array([rng.uniform(-1, 1)], dtype=np.float32))
+                steps += 1
+                if term or trunc:
+                    e.reset(seed=steps)
+            ms[k].append(1e3 * (time.perf_counter() - t) / steps)
+    out["single"] = {
+        "v1_ms": _median(ms["v1"]),
+        "v2_ms": _median(ms["v2"]),
+        "ratio": _median([b / a for a, b in zip(ms["v1"], ms["v2"], strict=True)]),
+    }
+    N = 64
+    venvs = {
+        "v1": gym.make_vec("AirfoilFlutterForcing-v1", num_envs=N, vectorization_mode="vector_entry_point", **v1_kw),
+        "v2": gym.make_vec("AirfoilFlutterForcing-v2", num_envs=N, vectorization_mode="vector_entry_point"),
+    }
+    for v in venvs.values():
+        v.reset(seed=0)
+        v.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+    rate = {k: [] for k in venvs}
+    for _ in range(repeats):
+        for k, v in venvs.items():
+            steps, t = 0, time.perf_counter()
+            while steps < 2 or time.perf_counter() - t < block:
+                v.step(rng.uniform(-1, 1, (N, 1)).astype(np.float32))
+                steps += 1
+            rate[k].append(N * steps / (time.perf_counter() - t))
+    for v in venvs.values():
+        v.close()
+    out["batched"] = {
+        "num_envs": N,
+        "env_steps_per_s": {k: _median(r) for k, r in rate.items()},
+        "cost_ratio": _median([a / b for a, b in zip(rate["v1"], rate["v2"], strict=True)]),
+    }
+    b = out["batched"]
+    print(
+        f"  one env: v1 {out['single']['v1_ms']:.2f} ms, v2 {out['single']['v2_ms']:.2f} ms per env step:"
+        f" v2/v1 x{out['single']['ratio']:.2f}; N = {N}: v1 {b['env_steps_per_s']['v1']:.0f}, v2"
+        f" {b['env_steps_per_s']['v2']:.0f} env steps/s: v2/v1 cost x{b['cost_ratio']:.2f}",
+        flush=True,
+    )
+    return out
+
+
 def _target(ok: bool) -> str:
     return "met" if ok else "NOT met"
 
@@ -1278,6 +1346,10 @@ def main(args) -> dict:
     if "i" in sections:
         print("\n(i) the transpiration engine against the exact engine (AirfoilFlutterForcing-v1, turbulence)")
         res["transpiration"] = bench_transpiration(args.quick)
+        save()
+    if "j" in sections:
+        print("\n(j) an AirfoilFlutterForcing-v2 step against a v1 step on the same engine (transpiration, turbulence)")
+        res["v2"] = bench_v2(args.quick)
         save()
     if args.profile:
         res["profile_v1"] = profile_v1(args.quick)

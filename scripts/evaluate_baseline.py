@@ -9,6 +9,8 @@ AirfoilFlutterForcing-v0 (F = 0); both give the uncontrolled model.
     python scripts/evaluate_baseline.py --u-inf 0.5 1.0 1.5 --seeds 20 --out runs/baseline
     python scripts/evaluate_baseline.py --env AirfoilFlutter-v1 --u-ratio 1.05 1.1 1.2 --seeds 20 \
         --out docs/baseline_v1      # v1: the typical section (U/U_F instead of U∞)
+    python scripts/evaluate_baseline.py --env AirfoilFlutterForcing-v2 --u-ratio 0.9 1.0 1.1 1.2 1.3 1.4 1.5 \
+        --seeds 50 --out docs/baseline_v2   # v2: with the default turbulence and in still air
     python scripts/evaluate_baseline.py --u-inf 1.0 --seeds 2 --max-steps 20 --substeps 5   # a quick check
     python scripts/evaluate_baseline.py ... --scheduler tcp://host:8786   # the episodes on a Dask cluster
 
@@ -339,6 +341,99 @@ def run_v1(args, argv) -> int:
     return 0
 
 
+def run_v2(args, argv) -> int:
+    """The v2 baseline: uncontrolled episodes at each U/U_F (fixed), with the default turbulence
+    and in still air, batched per speed; mean ΔC_L, the fatigue term, the pitch amplitude's
+    distribution over episodes (half peak-to-peak over the tail), terminations."""
+    from agents.evaluate import run_episodes_batched
+
+    t0 = time.perf_counter()
+    summary, histories = {}, {}
+    for air, extra in (("turbulence", {}), ("still air", {"gust": None})):
+        summary[air] = {}
+        for ur in args.u_ratio:
+            recs = run_episodes_batched(
+                args.env, "uncontrolled", list(range(args.seeds)), {"U_ratio": ur, **extra}, keep_history=True
+            )
+            amps = []
+            for r in recs:
+                h = r["history"]
+                pitch = np.asarray(h["displacement"], dtype=float)
+                tail = pitch[int(len(pitch) * (1 - args.tail)) :]
+                amps.append(0.5 * float(np.ptp(tail)) if not r["terminated"] else float("nan"))
+            a = np.degrees(np.array(amps))
+            fin = a[np.isfinite(a)]
+            summary[air][f"{ur:g}"] = {
+                "U_ratio": ur,
+                "episodes": len(recs),
+                "terminated": int(sum(r["terminated"] for r in recs)),
+                "termination_reasons": sorted({r["termination_reason"] for r in recs if r["terminated"]}),
+                "episode_mean_lift_gain": mean_ci([r["mean_lift_gain"] for r in recs]),
+                "mean_fatigue": mean_ci([r["mean_fatigue"] for r in recs]),
+                "mean_reward": mean_ci([r["mean_reward"] for r in recs]),
+                "pitch_amplitude_deg": {
+                    "p10": float(np.percentile(fin, 10)) if fin.size else None,
+                    "median": float(np.median(fin)) if fin.size else None,
+                    "p90": float(np.percentile(fin, 90)) if fin.size else None,
+                    "values": [float(x) for x in a],
+                },
+            }
+            histories[(air, ur)] = recs[0]["history"]
+            s = summary[air][f"{ur:g}"]
+            pa = {k: float("nan") if v is None else v for k, v in s["pitch_amplitude_deg"].items() if k != "values"}
+            print(
+                f"{air:>10s} U/U_F = {ur:g}: mean ΔC_L {s['episode_mean_lift_gain']['mean']:+.4f}, fatigue"
+                f" {s['mean_fatigue']['mean']:.3f}, pitch amplitude p10/median/p90"
+                f" {pa['p10']:.2f}/{pa['median']:.2f}/{pa['p90']:.2f} deg,"
+                f" terminated {s['terminated']}/{s['episodes']}",
+                flush=True,
+            )
+    result = {
+        "env": args.env,
+        "seeds": args.seeds,
+        "tail": args.tail,
+        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
+        "wall_time_s": time.perf_counter() - t0,
+        "summary": summary,
+    }
+    with open(os.path.join(args.out, "baseline.json"), "w") as f:
+        json.dump(result, f, indent=2)
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
+        for ax, air in zip(axes, summary, strict=True):
+            data = [
+                [x for x in summary[air][f"{u:g}"]["pitch_amplitude_deg"]["values"] if np.isfinite(x)]
+                for u in args.u_ratio
+            ]
+            ax.boxplot(data, labels=[f"{u:g}" for u in args.u_ratio], whis=(10, 90))
+            ax.set_title(f"{args.env}, uncontrolled, {air}", fontsize=9)
+            ax.set_xlabel("U/U_F")
+        axes[0].set_ylabel(f"pitch amplitude over the last {args.tail:.0%} (deg)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(args.out, "pitch_amplitude.png"), dpi=110)
+        plt.close(fig)
+        fig, ax = plt.subplots(figsize=(9, 4))
+        for i, ur in enumerate(args.u_ratio):
+            h = histories[("turbulence", ur)]
+            ax.plot(h["time"], np.degrees(h["displacement"]), color=f"C{i}", lw=0.8, label=f"U/U_F = {ur:g}")
+        ax.set_xlabel("time (b/U∞)")
+        ax.set_ylabel("pitch α (deg)")
+        ax.legend(fontsize=7, ncol=4)
+        ax.set_title(f"{args.env}: uncontrolled episodes in turbulence (seed 0)", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(os.path.join(args.out, "time_histories.png"), dpi=110)
+        plt.close(fig)
+    except ImportError:
+        print('plots skipped: pip install "flutter-env[plot]"', file=sys.stderr)
+    print("wrote", os.path.join(args.out, "baseline.json"))
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--env", default="AirfoilFlutter-v0", help="registered id (default: %(default)s)")
@@ -360,6 +455,8 @@ def main(argv=None) -> int:
     os.makedirs(args.out, exist_ok=True)
     if args.env.endswith("-v1"):
         return run_v1(args, argv)
+    if args.env.endswith("-v2"):
+        return run_v2(args, argv)
     env_id = args.env if ":" in args.env else f"flutter_env:{args.env}"
     env_kwargs = {}
     for key in ("substeps", "solver", "start"):

@@ -151,7 +151,7 @@ def test_unknown_env_id_suggests_close_ids():
     ):
         check_env_id("AirfoilFluter-v0")
     with pytest.raises(AgentError, match="AirfoilFlutterForcing-v1"):
-        ev.evaluate("AirfoilFlutterForcing-v2", "uncontrolled", episodes=1)
+        ev.evaluate("AirfoilFlutterForcing-v3", "uncontrolled", episodes=1)
 
 
 def test_evaluate_cli_reports_errors(capsys):

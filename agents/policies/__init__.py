@@ -5,7 +5,11 @@
     constant:<v>          the same action v ∈ [-1, 1] for every actuator
     feedback:<g1,g2,...>  a linear law a = clip(g · obs + b) (:class:`FeedbackPolicy`; on v1 the
                           section's block, :class:`SectionFeedbackPolicy`)
-    lqr[:q_h,q_alpha,r]   v1 only: LQR on Jones's model of the section (:mod:`.lqr`)
+    lqr[:q_h,q_alpha,r]   v1 and v2: LQR on Jones's model of the section (:mod:`.lqr`; on v2 designed
+                          at the nominal U/U_F = 1.1, :mod:`.envelope`)
+    trim-lqr[:trim,q_h,q_alpha,r]
+                          v2: a trimmed push plus LQR about the pushed equilibrium, both scheduled
+                          over the speed (:mod:`.envelope`)
     ppo:<path>            a stable-baselines3 PPO run folder or model .zip (sac:<path>, td3:<path>
                           for those algorithms' models, e.g. rl-zoo3 runs; :mod:`.learned`)
 
@@ -18,13 +22,19 @@ import gymnasium as gym
 import numpy as np
 
 from ..errors import AgentError
+from .envelope import DEFAULT_TRIM, SCHEDULE, EnvelopeLQR, is_envelope_env, parse_trim_lqr
 from .feedback import OBS_PER_POINT, FeedbackPolicy, neutral_action, parse_feedback
 from .learned import ALGORITHMS, ENV_ID_ATTRIBUTE, PPOPolicy, resolve_model_path
 from .lqr import LQRPolicy, actuator_authority, parse_lqr
-from .section import SECTION_OBS, SectionFeedbackPolicy, is_section_env
+from .section import SECTION_OBS, SectionFeedbackPolicy, is_section_env, section_start
 
 __all__ = [
     "ALGORITHMS",
+    "DEFAULT_TRIM",
+    "SCHEDULE",
+    "EnvelopeLQR",
+    "is_envelope_env",
+    "parse_trim_lqr",
     "ENV_ID_ATTRIBUTE",
     "OBS_PER_POINT",
     "SECTION_OBS",
@@ -70,10 +80,21 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
             raise AgentError(
                 f"feedback on a v1 env takes at most {SECTION_OBS} gains (h, alpha, h_dot, alpha_dot), got {arg!r}"
             )
-        return SectionFeedbackPolicy(gains=fb.gains, bias=fb.bias)
+        return SectionFeedbackPolicy(gains=fb.gains, bias=fb.bias, start=section_start(env))
+    if kind == "lqr" and is_envelope_env(env):
+        return EnvelopeLQR(env, speeds=(1.1,), trim=0.0, **parse_lqr(arg))
+    if kind == "trim-lqr":
+        if not is_envelope_env(env):
+            raise AgentError(
+                "trim-lqr is scheduled over the flight envelope: it needs a v2 env (AirfoilFlutterForcing-v2)"
+            )
+        return EnvelopeLQR(env, speeds=SCHEDULE, **{"trim": DEFAULT_TRIM, **parse_trim_lqr(arg)})
     if kind == "lqr":
         if not is_section_env(env):
-            raise AgentError("lqr is designed on the typical section: it needs a v1 env (AirfoilFlutter[Forcing]-v1)")
+            raise AgentError(
+                "lqr is designed on the typical section: it needs a v1 or v2 env (AirfoilFlutter[Forcing]-v1,"
+                " AirfoilFlutterForcing-v2)"
+            )
         return LQRPolicy(env, **parse_lqr(arg))
     if kind == "feedback":
         fb = parse_feedback(arg)
@@ -90,5 +111,5 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
         return PPOPolicy(arg, env, algo=kind)
     raise AgentError(
         f"unknown policy {spec!r}; use uncontrolled, random, constant:<v>, feedback:<g1,g2,...>, lqr[:q_h,q_alpha,r]"
-        " (v1), ppo:<path>, sac:<path> or td3:<path>"
+        " (v1, v2), trim-lqr[:trim,q_h,q_alpha,r] (v2), ppo:<path>, sac:<path> or td3:<path>"
     )

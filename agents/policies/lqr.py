@@ -31,7 +31,7 @@ from flutter_env.theory import jones_state_space
 from ..errors import AgentError
 from .section import SECTION_OBS
 
-__all__ = ["LQRPolicy", "actuator_authority", "parse_lqr"]
+__all__ = ["LQRPolicy", "actuator_authority", "design_lqr", "parse_lqr"]
 
 
 _AUTHORITY: dict = {}
@@ -62,6 +62,51 @@ def actuator_authority(base) -> tuple[float, float]:
     return dCL, dCM
 
 
+def design_lqr(cfg, alpha_eq, dCL, dCM, dt, A_h, A_alpha, q_h=1.0, q_alpha=1.0, r=1.0) -> dict:
+    """The discrete LQR of the module docstring for the section of ``cfg`` (its U_star) about
+    the pitch ``alpha_eq`` (the cubic spring's slope there), the actuator's (ΔC_L, ΔC_M) per unit
+    action, the control interval ``dt``, J = Σ q_h (Δh/A_h)² + q_α (Δα/A_α)² + r a². Returns K,
+    the closed loop's eigenvalues and the lag states' equations discretised over ``dt``."""
+    sec = cfg.section
+    linear = dataclasses.replace(sec, beta_alpha=0.0, freeplay=0.0)
+    U, b = cfg.U_inf, 1.0
+    w_alpha = U / (b * cfg.U_star)
+    sys = jones_state_space(linear, U, b=b, omega_alpha=w_alpha)
+    # the pitch spring's slope at the equilibrium (the cubic stiffens it: 1 + 3 β d²)
+    d = float(alpha_eq) - sec.alpha0
+    slope = 1.0 + 3.0 * sec.beta_alpha * d * d
+    A = np.array(sys.A) + np.outer(sys.pitch_spring_column, np.eye(6)[1]) * (slope - 1.0)
+    Bu = np.array(sys.B) @ np.array([dCL, dCM])
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n] = A * dt, Bu * dt
+    E = expm(M)
+    Ad, Bd = E[:n, :n], E[:n, n : n + 1]
+    ctrb = np.hstack([np.linalg.matrix_power(Ad, j) @ Bd for j in range(n)])
+    if np.linalg.matrix_rank(ctrb, tol=1e-10 * np.abs(ctrb).max()) < n:
+        unstable = np.abs(np.linalg.eigvals(Ad)) >= 1
+        if unstable.any():
+            raise AgentError("lqr: the design model has an unstable mode the actuator cannot reach (uncontrollable)")
+    Q = np.diag([q_h / A_h**2, q_alpha / A_alpha**2, 0, 0, 0, 0])
+    try:
+        P = solve_discrete_are(Ad, Bd, Q, np.array([[r]]))
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise AgentError(f"lqr: the Riccati equation has no stabilising solution ({exc})") from None
+    K = np.linalg.solve(r + Bd.T @ P @ Bd, Bd.T @ P @ Ad)[0]
+    # the lag states' own equations, discretised over the interval (q held linearly)
+    A_lag, B_lag = A[4:6, 4:6], A[4:6, 0:4]
+    Phi = expm(A_lag * dt)
+    return {
+        "K": K,
+        "closed_loop": np.linalg.eigvals(Ad - Bd @ K[None, :]),
+        "A_lag": A_lag,
+        "B_lag": B_lag,
+        "dt": dt,
+        "Phi": Phi,
+        "Gam": np.linalg.solve(A_lag, (Phi - np.eye(2))),  # ∫ e^{A s} ds
+    }
+
+
 class LQRPolicy:
     """The LQR of the module docstring for a v1 env (one per episode: it keeps the lag estimate)."""
 
@@ -74,46 +119,17 @@ class LQRPolicy:
         base = env.unwrapped
         self.base = base
         cfg = base.config
-        sec = cfg.section
-        linear = dataclasses.replace(sec, beta_alpha=0.0, freeplay=0.0)
         try:
             dCL, dCM = actuator_authority(base)
         except SimulationError as exc:
             raise AgentError(f"lqr: no static equilibrium to linearise about ({exc})") from None
-        U, b = cfg.U_inf, 1.0
-        w_alpha = U / (b * cfg.U_star)
-        sys = jones_state_space(linear, U, b=b, omega_alpha=w_alpha)
-        # the pitch spring's slope at the equilibrium (the cubic stiffens it: 1 + 3 β d²)
-        d = float(base.own.q_eq[1]) - sec.alpha0
-        slope = 1.0 + 3.0 * sec.beta_alpha * d * d
-        A = np.array(sys.A) + np.outer(sys.pitch_spring_column, np.eye(6)[1]) * (slope - 1.0)
-        Bu = np.array(sys.B) @ np.array([dCL, dCM])
-        dt = base.substeps * cfg.dt
-        n = A.shape[0]
-        M = np.zeros((n + 1, n + 1))
-        M[:n, :n], M[:n, n] = A * dt, Bu * dt
-        E = expm(M)
-        Ad, Bd = E[:n, :n], E[:n, n : n + 1]
-        ctrb = np.hstack([np.linalg.matrix_power(Ad, j) @ Bd for j in range(n)])
-        if np.linalg.matrix_rank(ctrb, tol=1e-10 * np.abs(ctrb).max()) < n:
-            unstable = np.abs(np.linalg.eigvals(Ad)) >= 1
-            if unstable.any():
-                raise AgentError(
-                    "lqr: the design model has an unstable mode the actuator cannot reach (uncontrollable)"
-                )
         ref = base.ref
-        Q = np.diag([q_h / ref.plunge_amplitude**2, q_alpha / ref.pitch_amplitude**2, 0, 0, 0, 0])
-        try:
-            P = solve_discrete_are(Ad, Bd, Q, np.array([[r]]))
-        except (np.linalg.LinAlgError, ValueError) as exc:
-            raise AgentError(f"lqr: the Riccati equation has no stabilising solution ({exc})") from None
-        self.K = np.linalg.solve(r + Bd.T @ P @ Bd, Bd.T @ P @ Ad)[0]
-        self.closed_loop = np.linalg.eigvals(Ad - Bd @ self.K[None, :])
-        # the lag states' own equations, discretised over the interval (q held linearly)
-        self.A_lag, self.B_lag = A[4:6, 4:6], A[4:6, 0:4]
-        self.dt = dt
-        self.Phi = expm(self.A_lag * dt)
-        self.Gam = np.linalg.solve(self.A_lag, (self.Phi - np.eye(2)))  # ∫ e^{A s} ds
+        d = design_lqr(
+            cfg, float(base.own.q_eq[1]), dCL, dCM, base.substeps * cfg.dt,
+            ref.plunge_amplitude, ref.pitch_amplitude, q_h, q_alpha, r,
+        )  # fmt: skip
+        self.K, self.closed_loop = d["K"], d["closed_loop"]
+        self.A_lag, self.B_lag, self.dt, self.Phi, self.Gam = d["A_lag"], d["B_lag"], d["dt"], d["Phi"], d["Gam"]
         self.q_eq = np.array([base.own.q_eq[0], base.own.q_eq[1]])
         self.lag = None
         self.q_prev = None
@@ -122,7 +138,8 @@ class LQRPolicy:
     def _section_state(self, obs) -> np.ndarray:
         """(Δh, Δα, ḣ, α̇) about the equilibrium from the scaled observation."""
         ref, s = self.base.ref, self.base.scales
-        o = np.asarray(obs, dtype=float)[-SECTION_OBS:]
+        i = 6 * self.base.k
+        o = np.asarray(obs, dtype=float)[i : i + SECTION_OBS]
         h = o[0] * s["plunge"] + ref.mean_q[0]
         a = o[1] * s["pitch"] + ref.mean_q[1]
         return np.array([h - self.q_eq[0], a - self.q_eq[1], o[2] * s["plunge_rate"], o[3] * s["pitch_rate"]])

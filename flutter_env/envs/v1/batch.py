@@ -71,12 +71,32 @@ class Batch:
     def __init__(self, config: FlutterConfig, N: int, pitch_limit: float):
         self.config = config
         self.N = N
-        self.models = [FlutterModel(config) for _ in range(N)]
-        if not self.models[0].compiled:
+        first = FlutterModel(config)
+        if not first.compiled:
             raise ValueError("the v1 configuration must run on the compiled path (solver='fast', wake='body')")
-        self.run = uf.UnsteadyRun(self.models[0], N, pitch_max=pitch_limit)
-        self.k = self.models[0].k
+        # each env's dense model, made when first needed (a substep handed back, a failure's
+        # message, a frame): a model costs about 0.1 s to make
+        self._models = [first] + [None] * (N - 1)
+        self._speeds = [config.U_star] * N
+        self._gusts = [None] * N
+        self.run = uf.UnsteadyRun(first, N, pitch_max=pitch_limit)
+        self.k = first.k
         self.pitch_limit = pitch_limit
+
+    def model(self, e: int):
+        """Environment e's dense model (at its speed, with its gust)."""
+        m = self._models[e]
+        if m is None or m.config.U_star != self._speeds[e]:
+            cfg = self.config if self._speeds[e] == self.config.U_star else self.config.replace(U_star=self._speeds[e])
+            m = self._models[e] = FlutterModel(cfg)
+        m.gust = self._gusts[e]
+        return m
+
+    def set_speed(self, e: int, U_star: float) -> None:
+        """Environment e flies at U/(b ω_α) = ``U_star`` (the v2 envelope): the compiled run's
+        springs (:meth:`UnsteadyRun.set_speed`) and its dense model's speed."""
+        self.run.set_speed(e, U_star)
+        self._speeds[e] = float(U_star)
 
     def restore(self, e: int, snap: dict) -> None:
         restore(self.run, e, snap)
@@ -88,7 +108,7 @@ class Batch:
         """Environment e's gust (a :class:`~flutter_env.aero.inflow.Gust` or None), for the
         compiled run and the env's own dense model alike."""
         self.run.set_gust(e, gust)
-        self.models[e].gust = gust
+        self._gusts[e] = gust
 
     def load_model(self, e: int, model) -> None:
         self.run.load(e, model)
@@ -114,7 +134,7 @@ class Batch:
             code = int(run.status[e])
             if code == STATUS_OK:
                 continue
-            model = self.models[e]
+            model = self.model(e)
             run.store(e, model)
             if code == STATUS_FALLBACK:
                 # a refused low-rank update: the env's own model takes the rest of its substeps

@@ -515,6 +515,10 @@ class SectionFlutterEnv(gym.Env):
             parts.append(self.episode_gust.preview_reading(run.nstep[e] * self.config.dt))
         return np.array(parts, dtype=float)
 
+    def begin_flight(self, batch, e: int) -> None:
+        """After the start state is in env e of ``batch``: the episode's flight condition (v1: the
+        configuration's own speed, nothing to do; the v2 envelope sets its drawn speed here)."""
+
     def begin_gust(self, batch, e: int) -> None:
         """Draw the episode's gust (its clock: the model's t = nΔt at the start) into env e."""
         if self.episode_gust is not None:
@@ -637,6 +641,7 @@ class SectionFlutterEnv(gym.Env):
         super().reset(seed=seed)
         snap = self._start_snapshot(options)
         self._batch.restore(0, snap)
+        self.begin_flight(self._batch, 0)
         self.begin_gust(self._batch, 0)
         self.begin_episode()
         self._needs_reset = False

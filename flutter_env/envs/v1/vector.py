@@ -25,6 +25,8 @@ class SectionFlutterVectorEnv(VectorEnv):
     seeds (tests/test_section_env.py). Autoreset: NEXT_STEP, as Gymnasium's default."""
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
+    #: the single env each of the N keeps (the v2 vector env: the envelope's)
+    env_class = SectionFlutterEnv
 
     def __init__(self, num_envs: int = 1, max_episode_steps: int | None = DEFAULT_MAX_EPISODE_STEPS, **kwargs):
         self.num_envs = integer("num_envs", num_envs, low=1, high=4096)
@@ -33,7 +35,7 @@ class SectionFlutterVectorEnv(VectorEnv):
         self.max_episode_steps = max_episode_steps
         if kwargs.get("render_mode") is not None:
             raise ValueError("the vector env does not render; render a single env")
-        self.envs = [SectionFlutterEnv(**kwargs, _batch=False) for _ in range(self.num_envs)]
+        self.envs = [self.env_class(**kwargs, _batch=False) for _ in range(self.num_envs)]
         e0 = self.envs[0]
         self.batch = Batch(e0.config, self.num_envs, e0.pitch_limit)
         e0.check_observation_box(self.batch.run)
@@ -53,6 +55,7 @@ class SectionFlutterVectorEnv(VectorEnv):
             gym.Env.reset(env, seed=None if seeds is None else seeds[j])
             snap = env._start_snapshot(options)
             self.batch.restore(j, snap)
+            env.begin_flight(self.batch, j)
             env.begin_gust(self.batch, j)
             env.begin_episode()
             self._obs[j] = env.noisy(env.observation_of(self.batch.run, j))
