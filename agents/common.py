@@ -74,13 +74,19 @@ def quiet_version_notes() -> None:
 
 
 def _version_note(env_id: str) -> None:
-    if env_id.endswith("-v0") and env_id not in _told and "PYTEST_CURRENT_TEST" not in os.environ:
-        _told.add(env_id)
-        print(
-            f"note: {env_id} is the paper's model, kept for its reproduction; -v1 is another model"
-            " (Gymnasium calls the older version out of date: CHANGELOG.md, 'Version policy')",
-            file=sys.stderr,
-        )
+    if env_id in _told or "PYTEST_CURRENT_TEST" in os.environ:
+        return
+    if env_id.endswith("-v0"):
+        what = "the paper's model, kept for its reproduction; -v1 is another model"
+    elif env_id == "AirfoilFlutterForcing-v1":
+        what = "the fixed-speed task of the v1 control study; -v2 is the flight-envelope task"
+    else:
+        return
+    _told.add(env_id)
+    print(
+        f"note: {env_id} is {what} (Gymnasium calls the older version out of date: CHANGELOG.md, 'Version policy')",
+        file=sys.stderr,
+    )
 
 
 def make_env(env_id: str, env_kwargs: dict | None = None) -> gym.Env:

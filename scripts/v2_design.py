@@ -174,6 +174,7 @@ def main(argv=None) -> int:
 
     log("4. the observation box: uncontrolled, held pushes, lqr and trim-lqr at U/U_F 0.9-1.5 in turbulence")
     res["box"] = box_check(list(range(n_box)), (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5))
+    res["box_seeds"] = n_box
 
     log("5. tuning seeds: the best constant action and trim-lqr's trim")
     tune = range(TUNING_SEED, TUNING_SEED + n_tune)
@@ -199,7 +200,7 @@ def main(argv=None) -> int:
         "U (uncontrolled)": "uncontrolled",
         f"X (constant:{best_a:g})": f"constant:{best_a:g}",
         "lqr (nominal design)": "lqr",
-        "B (trim-lqr)": f"trim-lqr:{best_trim:g}" if best_trim != 0.5 else "trim-lqr",
+        "B (trim-lqr)": f"trim-lqr:{best_trim:g}",
     }
     recs = {name: episodes(spec, ev) for name, spec in specs.items()}
     tables = {}
@@ -254,13 +255,217 @@ def _public(s):
 
 
 def write_page(res, path):
+    figure(res, os.path.join(os.path.dirname(path), "v2_design", "reward_by_band.png"))
     with open(path, "w") as fh:
         fh.write(page(res))
     log(f"wrote {path}")
 
 
+def figure(res, path):
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        log('figure skipped: pip install "flutter-env[plot]"')
+        return
+    fig, axes = plt.subplots(1, 3, figsize=(12, 3.6))
+    for i, (name, bands) in enumerate(res["per_band"].items()):
+        x = [float(b.split("-")[0]) + 0.05 for b in bands]
+        for ax, key in zip(axes, ("reward", "lift_gain", "fatigue"), strict=True):
+            ax.plot(x, [bands[b][key] for b in bands], "o-", color=f"C{i}", label=name)
+    for ax, label in zip(axes, ("mean reward per step", "mean ΔC_L", "mean fatigue"), strict=True):
+        ax.set_xlabel("U/U_F (band centre)")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle("AirfoilFlutterForcing-v2, evaluation seeds, default weights and turbulence", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _f(x, fmt="+.4f"):
+    return format(x, fmt) if x is not None else "-"
+
+
 def page(res) -> str:
-    return "# v2 design\n"
+    L = []
+    add = L.append
+    add("# AirfoilFlutterForcing-v2: the design measurements")
+    add("")
+    add(
+        "Written by `python scripts/v2_design.py` (this run: "
+        f"{res['wall_time_s'] / 60:.0f} min on 2 cores; the numbers in `docs/v2_design/design.json`). "
+        "v2 flies v1's typical section and morphing trailing edge (docs/section_flutter.md) at a speed "
+        "drawn per episode from the envelope U/U_F 1.0-1.4, through von Kármán turbulence, on the "
+        "transpiration engine (docs/transpiration.md), with the reward r = ΔC_L - w_f fatigue - w_e "
+        "effort (the env's docstring, `help(flutter_env.envs.v2.EnvelopeFlutterEnv)`). Every table below "
+        "is measured on the env itself, through `agents.evaluate`'s batched path."
+    )
+    add("")
+    add("## 1. The uncontrolled motion over the envelope (still air)")
+    add("")
+    add(
+        "The reference grid (`flutter_env.envs.v2.reference`): at each speed the static equilibrium and, "
+        "after 600 time units from it with the pitch raised by 0.06 rad, the uncontrolled cycle (half "
+        "peak-to-peak over its last period). The starts are drawn from the nearest grid speed's cycle; the "
+        "equilibrium between grid speeds is interpolated (tests/test_v2_env.py checks it against the full "
+        "model's at 1.03, 1.23 and 1.37: within 1e-6)."
+    )
+    add("")
+    add(
+        "| U/U_F | cycle | pitch amplitude (deg) | plunge amplitude (b) | ω (U∞/b) | L0 = C_L,eq | α_eq (deg)"
+        " | h_eq (b) |"
+    )
+    add("|---|---|---|---|---|---|---|---|")
+    for r in res["cycles"]:
+        add(
+            f"| {r['U_ratio']:.2f} | {'yes' if r['cycle'] else 'no (decays)'} | {r['pitch_amplitude_deg']:.2f} |"
+            f" {r['plunge_amplitude']:.3f} | {_f(r['frequency'] if r['cycle'] else None, '.4f')} | {r['lift_eq']:.4f} |"
+            f" {r['alpha_eq_deg']:.3f} | {r['h_eq']:.3f} |"
+        )
+    add("")
+    sz = res["sizing"]
+    add("## 2. The fatigue weight")
+    add("")
+    add(
+        "fatigue = ⟨(α - ᾱ)²⟩/(A_F²/2) over the last flutter period (750 substeps), A_F = 4.5°: a cycle of "
+        "the nominal uncontrolled size has fatigue 1, a steady offset none. The weight w_f is sized so that "
+        "such a cycle costs what the actuator can gain in lift. Measured at U/U_F = 1.1 in still air "
+        f"({sz['push']['episodes']} episodes each):"
+    )
+    add("")
+    add("| policy | mean ΔC_L | mean fatigue | pitch amplitude (deg) |")
+    add("|---|---|---|---|")
+    for name, key in (("full push held (constant:1)", "push"), ("uncontrolled", "uncontrolled")):
+        x = sz[key]
+        add(f"| {name} | {x['lift_gain']:+.4f} | {x['fatigue']:.3f} | {x['pitch_amplitude_deg']:.2f} |")
+    add("")
+    add(
+        f"w_f = {DEFAULT_FATIGUE_WEIGHT:g}: the push's ΔC_L to two digits (the uncontrolled cycle then costs "
+        f"{DEFAULT_FATIGUE_WEIGHT * sz['uncontrolled']['fatigue']:.3f} per step). The held push's fatigue is not "
+        "zero: the window starts with the uncontrolled cycle's last period, and the cycle takes a few periods to "
+        "decay under the push. The effort weight w_e is 0 by default (reported in `info['effort']`)."
+    )
+    add("")
+    add("## 3. The turbulence intensity")
+    add("")
+    add(
+        "Uncontrolled episodes, von Kármán, L = 10 b, seeds 0-49: the 90th percentile of the pitch amplitude "
+        "(half peak-to-peak over the episode) at U/U_F = 1.1, and over the envelope (speeds drawn as in "
+        "training) the episodes that left the 15° pitch limit."
+    )
+    add("")
+    add("| σ_w/U∞ | p90 pitch amplitude at 1.1 (deg) | over still air | pitch-limit ends over the envelope |")
+    add("|---|---|---|---|")
+    for r in res["turbulence"]:
+        ends = f"{r['pitch_limit_ends']}/{r['episodes']}" if "episodes" in r else "-"
+        add(f"| {r['intensity']:g} | {r['p90_pitch_amplitude_deg']:.3f} | ×{r['p90_ratio']:.3f} | {ends} |")
+    add("")
+    d = next(r for r in res["turbulence"] if r["intensity"] == 0.01)
+    add(
+        f"The default σ_w/U∞ = 0.01 raises the p90 amplitude by {100 * (d['p90_ratio'] - 1):.0f} % (criterion: ≥ 10 %)"
+        f" and leaves the pitch limit in {d['pitch_limit_ends']} of {d['episodes']} envelope episodes (criterion: "
+        "≤ 5 %). A larger intensity warns when made, with the rate measured here."
+    )
+    add("")
+    add("## 4. The observation box")
+    add("")
+    add(
+        "The largest |observation| (the box is ±10) over episodes at U/U_F 0.9, 1.0, ..., 1.5 (seeds 0-"
+        f"{res['box_seeds'] - 1 if 'box_seeds' in res else 4}, default turbulence), and the episodes that ended "
+        "on observation_limit:"
+    )
+    add("")
+    add("| policy | largest |obs| | at U/U_F | observation_limit ends |")
+    add("|---|---|---|---|")
+    for name, b in res["box"].items():
+        add(f"| {name} | {b['max_abs_observation']:.2f} | {b['at_U_ratio']:g} | {b['observation_limit_ends']} |")
+    add("")
+    t = res["tuning"]
+    add("## 5. Tuning (seeds 1000-1049, disjoint from evaluation)")
+    add("")
+    add("| policy | mean reward per step | ± 95 % | mean ΔC_L | mean fatigue | pitch amplitude (deg) | terminated |")
+    add("|---|---|---|---|---|---|---|")
+    for a, x in t["constants"].items():
+        add(
+            f"| constant:{a} | {x['reward']:+.4f} | {x['reward_ci95']:.4f} | {x['lift_gain']:+.4f}"
+            f" | {x['fatigue']:.3f} |"
+            f" {x['pitch_amplitude_deg']:.2f} | {x['terminated']} |"
+        )
+    for a, x in t["trims"].items():
+        add(
+            f"| trim-lqr:{a} | {x['reward']:+.4f} | {x['reward_ci95']:.4f} | {x['lift_gain']:+.4f}"
+            f" | {x['fatigue']:.3f} |"
+            f" {x['pitch_amplitude_deg']:.2f} | {x['terminated']} |"
+        )
+    add("")
+    add(f"The best constant: a = {t['best_constant']:g}; trim-lqr's best trim: {t['best_trim']:g} (its default).")
+    add("")
+    dis = res["discrimination"]
+    add(f"## 6. The discrimination table (evaluation seeds {dis['seeds'][0]}-{dis['seeds'][1]})")
+    add("")
+    add(
+        "R: the mean reward per step pooled over the envelope; paired differences on the same seeds (same "
+        "speeds, starts and turbulence), Student-t 95 % intervals. B = trim + scheduled LQR (`trim-lqr`), "
+        "X = the best constant, U = uncontrolled, lqr = v1's LQR designed at the nominal speed. The "
+        "criterion: R(B) - R(X) ≥ 0.2 (R(B) - R(U)) and the same for lqr. The fatigue weight at ±50 % "
+        "re-weights the same episodes (the reward is linear in it; no episode terminated)."
+    )
+    for label, tab in dis["tables"].items():
+        add("")
+        add(f"### {label} = {tab['w_f']:.3g}")
+        add("")
+        add("| policy | R | ± 95 % | mean ΔC_L | mean fatigue | mean effort | pitch amplitude (deg) | terminated |")
+        add("|---|---|---|---|---|---|---|---|")
+        for name, x in tab["rows"].items():
+            add(
+                f"| {name} | {x['reward']:+.4f} | {x['reward_ci95']:.4f} | {x['lift_gain']:+.4f} | {x['fatigue']:.3f} |"
+                f" {x['effort']:.3f} | {x['pitch_amplitude_deg']:.2f} | {x['terminated']}/{x['episodes']} |"
+            )
+        add("")
+        for key, name in (("B_minus_U", "R(B) - R(U)"), ("B_minus_X", "R(B) - R(X)"), ("B_minus_lqr", "R(B) - R(lqr)")):
+            add(f"- {name} = {tab[key]['mean']:+.4f} ± {tab[key]['ci95']:.4f}")
+        add(
+            f"- criterion 0.2 (R(B) - R(U)) = {tab['criterion']:.4f}:"
+            f" X {'met' if tab['X_discriminated'] else 'NOT met'},"
+            f" lqr {'met' if tab['lqr_discriminated'] else 'NOT met'}"
+        )
+    add("")
+    add("### Per speed band (default weights)")
+    add("")
+    add("![reward, lift gain and fatigue per speed band](v2_design/reward_by_band.png)")
+    add("")
+    bands = list(next(iter(res["per_band"].values())))
+    add("| policy | " + " | ".join(f"R at {b}" for b in bands) + " |")
+    add("|---|" + "---|" * len(bands))
+    for name, pb in res["per_band"].items():
+        add(f"| {name} | " + " | ".join(f"{pb[b]['reward']:+.4f} ({pb[b]['episodes']})" for b in bands) + " |")
+    add("")
+    add("## 7. The evaluation protocol")
+    add("")
+    add(
+        "`python -m agents.evaluate --env AirfoilFlutterForcing-v2 --policy <spec> --json out.json` uses it by "
+        "default: 100 episodes on seeds 10000-10099 (speeds drawn uniformly over the envelope by each seed, the "
+        "same starts and turbulence for every policy), the metric the mean reward per step pooled over the "
+        "episodes with its Student-t 95 % interval (`mean_reward`, `mean_reward_ci95`), with the episode means "
+        "of ΔC_L, fatigue and effort beside it. Two policies compare by the paired difference of their "
+        "per-episode rewards (`records[i]['mean_reward']`, same seed). Train and tune on other seeds (the "
+        "tuning here used 1000-1049)."
+    )
+    add("")
+    add("## 8. What v2 does not have yet")
+    add("")
+    add(
+        "The damping id's v2 (`AirfoilFlutter-v2`, a hinged trailing-edge flap with a hinge damper: its design "
+        "study is docs/flap_design/flap_design.md) is not registered: the flap's flow runs only on the dense path (about "
+        "3.6 ms per substep, 30 s per episode), too slow for this table or for training; it needs the "
+        "compiled path first."
+    )
+    add("")
+    return "\n".join(L)
 
 
 if __name__ == "__main__":

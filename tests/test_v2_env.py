@@ -247,3 +247,14 @@ def test_v1_config_is_v2s_section():
     e = gym.make(ID)
     assert config_key(e.unwrapped.config) == config_key(v1_config(fidelity="transpiration"))
     e.close()
+
+
+def test_strong_turbulence_warns_with_the_measured_rate():
+    with pytest.warns(UserWarning, match=r"8 of 50 at 0.06.*pitch_limit"):
+        e = gym.make(ID, gust_options={"intensity": 0.05})
+    e.close()
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", UserWarning)
+        gym.make(ID, gust_options={"intensity": 0.04}).close()

@@ -34,8 +34,8 @@ __all__ = ["SCHEDULE", "DEFAULT_TRIM", "EnvelopeLQR", "is_envelope_env", "parse_
 
 #: The design speeds (U/U_F) of the scheduled designs.
 SCHEDULE = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
-#: trim-lqr's default push (docs/v2_design.md: the best of 0.25-1 on tuning seeds).
-DEFAULT_TRIM = 0.5
+#: trim-lqr's default push (docs/v2_design.md: the best of 0.25, 0.5, 0.75, 1 on the tuning seeds).
+DEFAULT_TRIM = 0.75
 
 _DESIGNS: dict = {}
 

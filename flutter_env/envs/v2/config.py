@@ -24,8 +24,11 @@ __all__ = [
     "SCALE_SPEED",
     "SPEED_GRID",
     "SPEED_RANGE",
+    "PITCH_LIMIT_ENDS",
+    "QUIET_INTENSITY",
     "check_envelope",
     "check_weight",
+    "intensity_warning",
 ]
 
 #: U/U_F drawn uniformly per episode (the flight envelope). The top: the uncontrolled cycle at
@@ -49,6 +52,12 @@ AIR_DATA_CENTRE = 1.2
 AIR_DATA_SCALE = 0.2
 #: The default turbulence: von Kármán, σ_w/U∞ and L/b (docs/v2_design.md, the intensity sweep).
 DEFAULT_TURBULENCE = {"intensity": 0.01, "scale_length": 10.0}
+#: Uncontrolled episodes over the default envelope that left the pitch limit, by turbulence intensity
+#: (von Kármán, L = 10 b; 50 episodes each, docs/v2_design.md): none up to 0.04. A larger intensity
+#: warns with these rates.
+PITCH_LIMIT_ENDS = {0.005: (0, 50), 0.01: (0, 50), 0.02: (0, 50), 0.04: (0, 50), 0.06: (8, 50), 0.08: (19, 50)}
+#: The intensity above which the env warns (the largest measured with no pitch-limit end).
+QUIET_INTENSITY = 0.04
 #: The fatigue term's unit: the mean-square pitch deviation of a sinusoidal cycle of this
 #: amplitude (rad), A²/2, so that a cycle the size of the uncontrolled one at U/U_F = 1.1 (4.5°)
 #: has fatigue 1.
@@ -90,6 +99,18 @@ def check_envelope(envelope) -> tuple[float, float]:
     if hi < lo:
         raise ValueError(f"envelope must be (low, high) with low <= high, got {envelope!r} (reversed)")
     return float(lo), float(hi)
+
+
+def intensity_warning(intensity: float) -> str | None:
+    """The warning for a turbulence intensity above :data:`QUIET_INTENSITY`, with the measured rates."""
+    if intensity <= QUIET_INTENSITY:
+        return None
+    rates = ", ".join(f"{n} of {m} at {s:g}" for s, (n, m) in PITCH_LIMIT_ENDS.items() if s > QUIET_INTENSITY)
+    return (
+        f"gust_options intensity = {intensity:g} is above {QUIET_INTENSITY:g}: measured over the default envelope,"
+        f" the uncontrolled section left the pitch limit in none of 50 episodes up to {QUIET_INTENSITY:g} and in"
+        f" {rates} (von Kármán, docs/v2_design.md); many episodes will end on pitch_limit"
+    )
 
 
 def check_weight(name: str, value) -> float:

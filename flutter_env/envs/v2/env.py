@@ -11,6 +11,8 @@ reward and arguments, docs/v2_design.md for the measurements that sized them and
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 from gymnasium import spaces
 
@@ -37,6 +39,7 @@ from .config import (
     SPEED_RANGE,
     check_envelope,
     check_weight,
+    intensity_warning,
 )
 from .reference import envelope_reference
 
@@ -123,7 +126,7 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
     | `U_ratio` | None | None or [0.9, 1.5] | a fixed U/U_F instead of the envelope's draw |
     | `envelope` | (1.0, 1.4) | low ≤ high in [0.9, 1.5] | the per-episode draw of U/U_F |
     | `gust` | `"von_karman"` | v1's gusts or None | each episode's gust (None: still air) |
-    | `gust_options` | None | a dict | over `DEFAULT_TURBULENCE` (σ_w/U∞ 0.01, L/b 10) |
+    | `gust_options` | None | a dict | over `DEFAULT_TURBULENCE` (σ_w/U∞ 0.01, L/b 10; v1's Gusts) |
     | `fatigue_weight` | 0.17 | [0, 1e3] | w_f |
     | `effort_weight` | 0 | [0, 1e3] | w_e |
     | `termination_penalty` | None | None or [0, 1e6] | None: the rule of Rewards |
@@ -133,8 +136,9 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
     and v1's remaining arguments with v1's defaults and ranges (`substeps`, `F_max`,
     `pitch_limit`, `action_rate_limit`, `action_delay`, `observation_limit`,
     `observation_noise`, `render_mode`, the section's and the segment's parameters). A bad
-    argument raises ValueError naming it; a turbulence intensity above 0.03 warns with the
-    rate at which the uncontrolled section left the pitch limit when it was measured.
+    argument raises ValueError naming it; a turbulence intensity above 0.04 warns with the
+    rates at which the uncontrolled section left the pitch limit when it was measured (none of
+    50 envelope episodes up to 0.04, 8 at 0.06, 19 at 0.08).
 
     Note 1: v1's segment (ζ ≈ 3 %) rings up under actions that jump every step, beyond the
     transpiration engine's range (uniformly random actions in ±1: 178 of 3,200 steps ended in
@@ -197,6 +201,10 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
             _batch=False,
             **v1_arguments,
         )
+        if gust in ("dryden", "von_karman"):
+            why = intensity_warning(float(self.gust_parameters["intensity"]))
+            if why is not None:
+                warnings.warn(why, UserWarning, stacklevel=2)
         self.fixed_U_ratio = U_ratio
         self._eq_models = {}  # the grid speeds' models for the equilibrium starts
         # (v1's own termination_penalty stays 0 under the rule: v1's reward is not used)
