@@ -410,7 +410,8 @@ def run_v2(args, argv) -> int:
                 [x for x in summary[air][f"{u:g}"]["pitch_amplitude_deg"]["values"] if np.isfinite(x)]
                 for u in args.u_ratio
             ]
-            ax.boxplot(data, labels=[f"{u:g}" for u in args.u_ratio], whis=(10, 90))
+            ax.boxplot(data, whis=(10, 90))
+            ax.set_xticks(range(1, len(args.u_ratio) + 1), [f"{u:g}" for u in args.u_ratio])
             ax.set_title(f"{args.env}, uncontrolled, {air}", fontsize=9)
             ax.set_xlabel("U/U_F")
         axes[0].set_ylabel(f"pitch amplitude over the last {args.tail:.0%} (deg)")

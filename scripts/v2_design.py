@@ -460,9 +460,9 @@ def page(res) -> str:
     add("")
     add(
         "The damping id's v2 (`AirfoilFlutter-v2`, a hinged trailing-edge flap with a hinge damper: its design "
-        "study is docs/flap_design/flap_design.md) is not registered: the flap's flow runs only on the dense path (about "
-        "3.6 ms per substep, 30 s per episode), too slow for this table or for training; it needs the "
-        "compiled path first."
+        "study is docs/flap_design/flap_design.md) is not registered: the flap's flow runs only on the dense "
+        "path (about 3.6 ms per substep, 30 s per episode), too slow for this table or for training; it needs "
+        "the compiled path first."
     )
     add("")
     return "\n".join(L)

@@ -209,7 +209,8 @@ def test_render_frame(env):
 @pytest.mark.parametrize(
     "kwargs, match",
     [
-        ({"envelope": (1.4, 1.0)}, "reversed"),
+        ({"envelope": (1.4, 1.0)}, r"envelope must have low <= high"),
+        ({"envelope": None}, "envelope"),
         ({"envelope": (0.5, 1.2)}, r"envelope\[0\]"),
         ({"envelope": (1.0, 1.7)}, r"envelope\[1\]"),
         ({"envelope": "wide"}, "envelope"),
@@ -258,3 +259,17 @@ def test_strong_turbulence_warns_with_the_measured_rate():
     with warnings.catch_warnings():
         warnings.simplefilter("error", UserWarning)
         gym.make(ID, gust_options={"intensity": 0.04}).close()
+
+
+def test_sb3_checker(env):
+    """stable-baselines3's checker passes without a warning (the observation box symmetric and
+    bounded, float32 spaces, seeding)."""
+    pytest.importorskip("stable_baselines3")
+    import warnings
+
+    from stable_baselines3.common.env_checker import check_env as sb3_check
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sb3_check(env.unwrapped, warn=True)
+    assert [str(w.message) for w in caught] == []

@@ -92,3 +92,22 @@ AirfoilFlutterForcing-v1:
   learning_rate: 0.0003
   ent_coef: 0.0
   clip_range: 0.2
+# v2 (the flight envelope in turbulence, the fatigue-priced reward; docs/v2_design.md): v1's
+# forcing settings at 1,000,000 steps (the transpiration engine's budget, about 10-15 minutes
+# here); exploration starts at trim-lqr's push (0.75, the tuning's best trim).
+AirfoilFlutterForcing-v2:
+  n_timesteps: 1000000
+  policy: MlpPolicy
+  n_envs: 16
+  normalize: {norm_obs: true, norm_reward: true}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  callback:
+    - agents.callbacks.InitialAction: {value: 0.75}
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2

@@ -23,3 +23,7 @@ AirfoilFlutterForcing-v1:
   vectorization: batched
   eval_freq: 16384
   eval_episodes: 2
+AirfoilFlutterForcing-v2:
+  vectorization: batched
+  eval_freq: 65536
+  eval_episodes: 4

@@ -28,7 +28,7 @@ from flutter_env.errors import SimulationError
 from flutter_env.models import FlutterModel
 
 from ..errors import AgentError
-from .lqr import design_lqr
+from .lqr import advance_lag, design_lqr
 
 __all__ = ["SCHEDULE", "DEFAULT_TRIM", "EnvelopeLQR", "is_envelope_env", "parse_trim_lqr"]
 
@@ -136,14 +136,9 @@ class EnvelopeLQR:
                 o[i + 3] * s["pitch_rate"],
             ]
         )
-        q = x
-        if self.lag is None:
-            self.lag = -np.linalg.solve(d["A_lag"], d["B_lag"] @ q)
-        else:
-            qm = 0.5 * (q + self.q_prev)
-            self.lag = d["Phi"] @ self.lag + d["Gam"] @ (d["B_lag"] @ qm)
-        self.q_prev = q
-        u = self.trim - float(K @ np.concatenate([q, self.lag]))
+        self.lag = advance_lag(d, self.lag, x, self.q_prev)
+        self.q_prev = x
+        u = self.trim - float(K @ np.concatenate([x, self.lag]))
         a = float(np.clip(u, -1.0, 1.0))
         self.last = a
         return np.array([a], dtype=np.float32)

@@ -31,7 +31,7 @@ from flutter_env.theory import jones_state_space
 from ..errors import AgentError
 from .section import SECTION_OBS
 
-__all__ = ["LQRPolicy", "actuator_authority", "design_lqr", "parse_lqr"]
+__all__ = ["LQRPolicy", "actuator_authority", "advance_lag", "design_lqr", "parse_lqr"]
 
 
 _AUTHORITY: dict = {}
@@ -107,6 +107,17 @@ def design_lqr(cfg, alpha_eq, dCL, dCM, dt, A_h, A_alpha, q_h=1.0, q_alpha=1.0, 
     }
 
 
+def advance_lag(d: dict, lag, q, q_prev) -> np.ndarray:
+    """The lag (wake) states' estimate one control interval on (``d``: :func:`design_lqr`'s
+    A_lag, B_lag, Phi, Gam), driven by the section's (h, α, ḣ, α̇) ``q`` and ``q_prev``; the
+    first call (``lag`` None) starts from the quasi-steady lag."""
+    if lag is None:
+        # start from the quasi-steady lag: ẋ = 0, x = -A_lag⁻¹ B_lag q
+        return -np.linalg.solve(d["A_lag"], d["B_lag"] @ q)
+    qm = 0.5 * (q + q_prev)  # the motion over the interval, at its midpoint
+    return d["Phi"] @ lag + d["Gam"] @ (d["B_lag"] @ qm)
+
+
 class LQRPolicy:
     """The LQR of the module docstring for a v1 env (one per episode: it keeps the lag estimate)."""
 
@@ -145,12 +156,8 @@ class LQRPolicy:
         return np.array([h - self.q_eq[0], a - self.q_eq[1], o[2] * s["plunge_rate"], o[3] * s["pitch_rate"]])
 
     def _estimate(self, q) -> np.ndarray:
-        if self.lag is None:
-            # start from the quasi-steady lag: ẋ = 0, x = -A_lag⁻¹ B_lag q
-            self.lag = -np.linalg.solve(self.A_lag, self.B_lag @ q)
-        else:
-            qm = 0.5 * (q + self.q_prev)  # the motion over the interval, at its midpoint
-            self.lag = self.Phi @ self.lag + self.Gam @ (self.B_lag @ qm)
+        d = {"A_lag": self.A_lag, "B_lag": self.B_lag, "Phi": self.Phi, "Gam": self.Gam}
+        self.lag = advance_lag(d, self.lag, q, self.q_prev)
         self.q_prev = q
         return np.concatenate([q, self.lag])
 

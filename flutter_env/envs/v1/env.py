@@ -490,9 +490,11 @@ class SectionFlutterEnv(gym.Env):
         self._applied = float(a)
         return self._applied
 
-    def observation_of(self, run, e: int) -> np.ndarray:
-        ref, s = self.ref, self.scales
-        d = run.xi[e] - ref.mean_xi
+    def point_observation(self, run, e: int, xi_0, phi_0) -> list:
+        """The points' entries of env e's observation, about the points ``xi_0`` and potentials
+        ``phi_0`` (v1: the nominal cycle's means)."""
+        s = self.scales
+        d = run.xi[e] - xi_0
         v = run.v[e]
         parts = []
         for p in range(self.k):
@@ -501,9 +503,14 @@ class SectionFlutterEnv(gym.Env):
                 d[p].imag / s["displacement"],
                 v[p].real / s["velocity"],
                 v[p].imag / s["velocity"],
-                (run.phi_pts[e, p] - ref.mean_phi[p]) / s["phi"][p],
+                (run.phi_pts[e, p] - phi_0[p]) / s["phi"][p],
                 run.dphi_pts[e, p] / s["dphi_dt"][p],
             ]
+        return parts
+
+    def observation_of(self, run, e: int) -> np.ndarray:
+        ref, s = self.ref, self.scales
+        parts = self.point_observation(run, e, ref.mean_xi, ref.mean_phi)
         q, qd = run.q[e], run.qd[e]
         parts += [
             (q[0] - ref.mean_q[0]) / s["plunge"],

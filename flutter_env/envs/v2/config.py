@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 
 from ..._checks import real_number
+from ..base import interval
 
 __all__ = [
     "AIR_DATA_CENTRE",
@@ -84,20 +85,15 @@ EVALUATION_EPISODES = 100
 
 def check_envelope(envelope) -> tuple[float, float]:
     """``envelope`` as (low, high) within :data:`SPEED_RANGE`, low ≤ high, or ValueError naming it."""
-    if isinstance(envelope, (str, bytes)):
-        raise ValueError(f"envelope must be a pair (low, high) of U/U_F, got {envelope!r}")
-    try:
-        lo, hi = envelope
-    except (TypeError, ValueError):
-        raise ValueError(f"envelope must be a pair (low, high) of U/U_F, got {envelope!r}") from None
+    if envelope is None:
+        raise ValueError("envelope must be a pair (low, high) of U/U_F, got None")
     why = (
         f"the speeds whose reference the v2 envs hold are U/U_F {SPEED_RANGE[0]} to {SPEED_RANGE[1]}: below, the"
         " section is far from flutter; above, the uncontrolled cycle leaves the attached-flow model"
     )
-    lo = real_number("envelope[0]", lo, low=SPEED_RANGE[0], high=SPEED_RANGE[1], why=why)
-    hi = real_number("envelope[1]", hi, low=SPEED_RANGE[0], high=SPEED_RANGE[1], why=why)
-    if hi < lo:
-        raise ValueError(f"envelope must be (low, high) with low <= high, got {envelope!r} (reversed)")
+    lo, hi = interval(
+        "envelope", envelope, lambda name, v: real_number(name, v, low=SPEED_RANGE[0], high=SPEED_RANGE[1], why=why)
+    )
     return float(lo), float(hi)
 
 

@@ -320,18 +320,7 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
 
     def observation_of(self, run, e: int) -> np.ndarray:
         s, fl = self.scales, self.flight
-        d = run.xi[e] - fl["xi_eq"]
-        v = run.v[e]
-        parts = []
-        for p in range(self.k):
-            parts += [
-                d[p].real / s["displacement"],
-                d[p].imag / s["displacement"],
-                v[p].real / s["velocity"],
-                v[p].imag / s["velocity"],
-                (run.phi_pts[e, p] - fl["phi_eq"][p]) / s["phi"][p],
-                run.dphi_pts[e, p] / s["dphi_dt"][p],
-            ]
+        parts = self.point_observation(run, e, fl["xi_eq"], fl["phi_eq"])
         q, qd = run.q[e], run.qd[e]
         parts += [
             (q[0] - fl["q_eq"][0]) / s["plunge"],
