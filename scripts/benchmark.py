@@ -1367,6 +1367,10 @@ def main(args) -> dict:
         if r:
             best = max(r[0][f"t{th}"]["substeps_per_s"] for th in res["vector"]["threads"])
             print(f"  {name}: {best:.0f} substeps/s at N = 256 >= 50,000: {_target(best >= 5e4)}")
+    if "v2" in res:
+        for name, key in (("one env", "single"), ("N = 64", "batched")):
+            x = res["v2"][key]["ratio" if key == "single" else "cost_ratio"]
+            print(f"  v2 step / v1 step ({name}, same engine): x{x:.2f} <= 1.2: {_target(x <= 1.2)}")
     for env_id, r in res.get("ppo", {}).get("ids", {}).items():
         t = r["time_163840_s"]
         print(f"  PPO {env_id}: 163,840 steps in {t / 60:.1f} min <= 5 min: {_target(t <= 300)}")
