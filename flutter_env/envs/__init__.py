@@ -3,10 +3,12 @@
 ``AirfoilFlutter-v0`` (damping control) and ``AirfoilFlutterForcing-v0`` (force
 control) are the paper's model (:mod:`.v0`); ``AirfoilFlutter-v1`` /
 ``AirfoilFlutterForcing-v1`` the typical section with a morphing trailing edge on the
-unsteady flow (:mod:`.v1`). All are registered by ``import flutter_env``; see
-:class:`AirfoilFlutterEnv` and :class:`SectionFlutterEnv` for the spaces, rewards and
-arguments, and :class:`AirfoilFlutterVectorEnv` / :class:`SectionFlutterVectorEnv`
-(their ``vector_entry_point``) for N envs stepped as one batch. What the families
+unsteady flow (:mod:`.v1`); ``AirfoilFlutterForcing-v2`` that section over a flight envelope in
+turbulence with a fatigue-priced reward (:mod:`.v2`). All are registered by ``import
+flutter_env``; see :class:`AirfoilFlutterEnv`, :class:`SectionFlutterEnv` and
+:class:`EnvelopeFlutterEnv` for the spaces, rewards and arguments, and their vector envs
+(:class:`AirfoilFlutterVectorEnv`, :class:`SectionFlutterVectorEnv`,
+:class:`EnvelopeFlutterVectorEnv`: the ``vector_entry_point`` s) for N envs stepped as one batch. What the families
 share is in :mod:`.base`; :func:`make_sb3_vec_env` (:mod:`.sb3`) wraps any of the
 vector envs for stable-baselines3.
 """
@@ -25,6 +27,7 @@ from .v0 import (
     operating_point,
 )
 from .v1 import SectionFlutterEnv, SectionFlutterVectorEnv, reference_cycle, v1_config
+from .v2 import EnvelopeFlutterEnv, EnvelopeFlutterVectorEnv
 
 __all__ = [
     "DEFAULT_C_MAX",
@@ -34,6 +37,8 @@ __all__ = [
     "DEFAULT_U_INF",
     "AirfoilFlutterEnv",
     "AirfoilFlutterVectorEnv",
+    "EnvelopeFlutterEnv",
+    "EnvelopeFlutterVectorEnv",
     "ObservationScales",
     "OperatingPoint",
     "SectionFlutterEnv",
