@@ -456,8 +456,40 @@ def page(res) -> str:
         "tuning here used 1000-1049)."
     )
     add("")
-    add("## 8. What v2 does not have yet")
+    add("## 8. The damper with authority (the damping id's design) and what v2 does not have yet")
     add("")
+    flap_path = os.path.join(ROOT, "docs", "flap_design", "design.json")
+    if os.path.exists(flap_path):
+        with open(flap_path) as fh:
+            flap = json.load(fh)
+        crit = flap["criteria"]["0.4"]["0.5"]
+        add(
+            "The measured design study of the damping actuator (`python scripts/flap_design.py --panel`, "
+            "docs/flap_design/flap_design.md): a 25 % chord hinged flap (hinge at 3/4 chord, Theodorsen's "
+            "c = 0.5; ω_β/ω_α = 0.4) on v1's section with a hinge damper of at most half its critical damping. "
+            "The pitch amplitude (deg) of the cycle, uncontrolled and with the best constant damping in [0, c_max] (Jones's model; 0.00: the motion "
+            "decayed):"
+        )
+        add("")
+        add("| U/U_F | uncontrolled | best constant damping | at c/c_crit |")
+        add("|---|---|---|---|")
+        for u in crit["uncontrolled"]:
+            add(f"| {u} | {crit['uncontrolled'][u]:.2f} | {crit['best'][u]:.2f} | {crit['best_damping'][u]:g} |")
+        add("")
+        add(
+            f"At U/U_F = 1.1 the best constant cuts the cycle by {100 * crit['cut_at_1.1']:.0f} % (criterion ≥ 50 %); "
+            f"a cycle of ≥ 1° is left at {', '.join(str(x) for x in crit['speeds_with_room'])} (room for a "
+            "semi-active law). On the panel model (the dense path):"
+        )
+        add("")
+        add("| engine | c/c_crit | U/U_F | pitch amplitude (deg) | flap amplitude (deg) |")
+        add("|---|---|---|---|---|")
+        for x in flap["panel_lco"]:
+            add(
+                f"| {x['fidelity']} | {x['hinge_damping']:g} | {x['U_ratio']:g} | {x['pitch_deg']:.2f} |"
+                f" {x['flap_deg']:.2f} |"
+            )
+        add("")
     add(
         "The damping id's v2 (`AirfoilFlutter-v2`, a hinged trailing-edge flap with a hinge damper: its design "
         "study is docs/flap_design/flap_design.md) is not registered: the flap's flow runs only on the dense "
