@@ -467,8 +467,8 @@ def page(res) -> str:
             "The measured design study of the damping actuator (`python scripts/flap_design.py --panel`, "
             "docs/flap_design/flap_design.md): a 25 % chord hinged flap (hinge at 3/4 chord, Theodorsen's "
             "c = 0.5; ω_β/ω_α = 0.4) on v1's section with a hinge damper of at most half its critical damping. "
-            "The pitch amplitude (deg) of the cycle, uncontrolled and with the best constant damping in [0, c_max] (Jones's model; 0.00: the motion "
-            "decayed):"
+            "The pitch amplitude (deg) of the cycle, uncontrolled and with the best constant damping in "
+            "[0, c_max] (Jones's model; 0.00: the motion decayed):"
         )
         add("")
         add("| U/U_F | uncontrolled | best constant damping | at c/c_crit |")
