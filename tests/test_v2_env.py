@@ -169,7 +169,7 @@ def test_trim_lqr_quenches_the_cycle_that_a_held_push_leaves():
     (designed on Jones's model, not on this env) cuts the pitch amplitude of the episode's
     second half to below a quarter of it, while keeping most of the push's lift."""
     out = {}
-    for spec in ("constant:1", "trim-lqr"):
+    for spec in ("constant:1", "trim-lqr", "scheduled-lqr"):
         e = gym.make(ID, U_ratio=1.3, gust=None)
         obs, _ = e.reset(seed=1)
         pol = make_policy(spec, e, seed=1)
@@ -182,6 +182,8 @@ def test_trim_lqr_quenches_the_cycle_that_a_held_push_leaves():
         out[spec] = (0.5 * np.ptp(al[100:]), np.mean(gain[100:]))
         e.close()
     assert out["constant:1"][0] > math.radians(2.0)
+    assert out["scheduled-lqr"][0] < 0.25 * out["constant:1"][0]  # feedback alone quenches it too
+    assert out["trim-lqr"][1] > out["scheduled-lqr"][1] + 0.05  # the trim keeps the push's lift
     assert out["trim-lqr"][0] < 0.25 * out["constant:1"][0]
     assert out["trim-lqr"][1] > 0.5 * out["constant:1"][1]
 

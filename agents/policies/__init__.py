@@ -10,6 +10,8 @@
     trim-lqr[:trim,q_h,q_alpha,r]
                           v2: a trimmed push plus LQR about the pushed equilibrium, both scheduled
                           over the speed (:mod:`.envelope`)
+    scheduled-lqr[:q_h,q_alpha,r]
+                          v2: LQR about the unpushed equilibrium, scheduled over the speed
     ppo:<path>            a stable-baselines3 PPO run folder or model .zip (sac:<path>, td3:<path>
                           for those algorithms' models, e.g. rl-zoo3 runs; :mod:`.learned`)
 
@@ -83,6 +85,10 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
         return SectionFeedbackPolicy(gains=fb.gains, bias=fb.bias, start=section_start(env))
     if kind == "lqr" and is_envelope_env(env):
         return EnvelopeLQR(env, speeds=(1.1,), trim=0.0, **parse_lqr(arg))
+    if kind == "scheduled-lqr":
+        if not is_envelope_env(env):
+            raise AgentError("scheduled-lqr is scheduled over the flight envelope: it needs a v2 env")
+        return EnvelopeLQR(env, speeds=SCHEDULE, trim=0.0, **parse_lqr(arg))
     if kind == "trim-lqr":
         if not is_envelope_env(env):
             raise AgentError(
@@ -111,5 +117,6 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
         return PPOPolicy(arg, env, algo=kind)
     raise AgentError(
         f"unknown policy {spec!r}; use uncontrolled, random, constant:<v>, feedback:<g1,g2,...>, lqr[:q_h,q_alpha,r]"
-        " (v1, v2), trim-lqr[:trim,q_h,q_alpha,r] (v2), ppo:<path>, sac:<path> or td3:<path>"
+        " (v1, v2), trim-lqr[:trim,q_h,q_alpha,r] (v2), scheduled-lqr[:q_h,q_alpha,r] (v2), ppo:<path>, sac:<path> or"
+        " td3:<path>"
     )

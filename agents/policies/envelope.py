@@ -3,6 +3,8 @@
 - ``lqr[:q_h,q_alpha,r]`` on a v2 env: v1's LQR (:mod:`.lqr`, Jones's model with the actuator as
   a quasi-static input), designed once at the nominal speed U/U_F = 1.1 about the unpushed
   equilibrium and applied at every speed: what the v1 study shipped.
+- ``scheduled-lqr[:q_h,q_alpha,r]``: the LQR about the unpushed equilibrium, designed at each
+  speed of :data:`SCHEDULE` and interpolated on the observed airspeed (no trim).
 - ``trim-lqr[:trim,q_h,q_alpha,r]``: a trimmed push plus the LQR about the pushed equilibrium,
   both scheduled over the speed: at each design speed of :data:`SCHEDULE` (U/U_F 0.9 to 1.5)
   the static equilibrium of the section under the push a = ``trim`` held (the full model's,
