@@ -32,7 +32,7 @@ from flutter_env.models import FlutterModel
 from ..errors import AgentError
 from .lqr import advance_lag, design_lqr
 
-__all__ = ["SCHEDULE", "DEFAULT_TRIM", "EnvelopeLQR", "is_envelope_env", "parse_trim_lqr"]
+__all__ = ["SCHEDULE", "DEFAULT_TRIM", "EnvelopeLQR", "is_envelope_env", "parse_trim_lqr", "pushed_design"]
 
 #: The design speeds (U/U_F) of the scheduled designs.
 SCHEDULE = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
@@ -63,10 +63,11 @@ def _authority(cfg, alpha, F_max, trim):
     return out[0][0] - out[1][0], out[0][1] - out[1][1]
 
 
-def _design_at(base, U_ratio, trim, weights):
-    """One design speed: (pushed equilibrium (h, α), the LQR's dict)."""
-    key = (config_key(base.config), float(U_ratio), float(trim), tuple(weights), base.F_max, base.substeps)
-    hit = _DESIGNS.get(key)
+def pushed_design(base, U_ratio, trim):
+    """At a design speed: the configuration there, the static equilibrium (h, α) under the push
+    ``trim`` held (the full model's) and the actuator's authority about it; cached."""
+    key = (config_key(base.config), float(U_ratio), float(trim), base.F_max)
+    hit = _PUSHED.get(key)
     if hit is not None:
         return hit
     cfg = base.config.replace(U_star=float(U_ratio) * base.flutter_speed)
@@ -75,12 +76,24 @@ def _design_at(base, U_ratio, trim, weights):
         eq = model.equilibrium(force=-1j * trim * base.F_max, full=True)
         dCL, dCM = _authority(cfg, float(eq.q[1]), base.F_max, trim)
     except SimulationError as exc:
-        raise AgentError(
-            f"trim-lqr: no static equilibrium under the push {trim:g} at U/U_F = {U_ratio:g} ({exc})"
-        ) from None
+        raise AgentError(f"no static equilibrium under the push {trim:g} at U/U_F = {U_ratio:g} ({exc})") from None
+    hit = _PUSHED[key] = (cfg, np.array(eq.q, dtype=float), dCL, dCM)
+    return hit
+
+
+_PUSHED: dict = {}
+
+
+def _design_at(base, U_ratio, trim, weights):
+    """One design speed: (pushed equilibrium (h, α), the LQR's dict)."""
+    key = (config_key(base.config), float(U_ratio), float(trim), tuple(weights), base.F_max, base.substeps)
+    hit = _DESIGNS.get(key)
+    if hit is not None:
+        return hit
+    cfg, q_push, dCL, dCM = pushed_design(base, U_ratio, trim)
     s = base.scales
-    d = design_lqr(cfg, float(eq.q[1]), dCL, dCM, base.substeps * cfg.dt, s["plunge"], s["pitch"], *weights)
-    out = (np.array(eq.q, dtype=float), d)
+    d = design_lqr(cfg, float(q_push[1]), dCL, dCM, base.substeps * cfg.dt, s["plunge"], s["pitch"], *weights)
+    out = (q_push, d)
     _DESIGNS[key] = out
     return out
 

@@ -31,7 +31,7 @@ from flutter_env.theory import jones_state_space
 from ..errors import AgentError
 from .section import SECTION_OBS
 
-__all__ = ["LQRPolicy", "actuator_authority", "advance_lag", "design_lqr", "parse_lqr"]
+__all__ = ["LQRPolicy", "actuator_authority", "advance_lag", "design_lqr", "parse_lqr", "section_design_model"]
 
 
 _AUTHORITY: dict = {}
@@ -62,11 +62,10 @@ def actuator_authority(base) -> tuple[float, float]:
     return dCL, dCM
 
 
-def design_lqr(cfg, alpha_eq, dCL, dCM, dt, A_h, A_alpha, q_h=1.0, q_alpha=1.0, r=1.0) -> dict:
-    """The discrete LQR of the module docstring for the section of ``cfg`` (its U_star) about
-    the pitch ``alpha_eq`` (the cubic spring's slope there), the actuator's (ΔC_L, ΔC_M) per unit
-    action, the control interval ``dt``, J = Σ q_h (Δh/A_h)² + q_α (Δα/A_α)² + r a². Returns K,
-    the closed loop's eigenvalues and the lag states' equations discretised over ``dt``."""
+def section_design_model(cfg, alpha_eq, dCL, dCM):
+    """Jones's model of the section of ``cfg`` (its U_star; the units b = U∞ = 1 of the envs)
+    linearised about the pitch ``alpha_eq`` (the cubic spring's slope there), with the actuator
+    as the input column B (ΔC_L, ΔC_M per unit action): (A, B, the JonesStateSpace)."""
     sec = cfg.section
     linear = dataclasses.replace(sec, beta_alpha=0.0, freeplay=0.0)
     U, b = cfg.U_inf, 1.0
@@ -77,6 +76,15 @@ def design_lqr(cfg, alpha_eq, dCL, dCM, dt, A_h, A_alpha, q_h=1.0, q_alpha=1.0, 
     slope = 1.0 + 3.0 * sec.beta_alpha * d * d
     A = np.array(sys.A) + np.outer(sys.pitch_spring_column, np.eye(6)[1]) * (slope - 1.0)
     Bu = np.array(sys.B) @ np.array([dCL, dCM])
+    return A, Bu, sys
+
+
+def design_lqr(cfg, alpha_eq, dCL, dCM, dt, A_h, A_alpha, q_h=1.0, q_alpha=1.0, r=1.0) -> dict:
+    """The discrete LQR of the module docstring for the section of ``cfg`` (its U_star) about
+    the pitch ``alpha_eq`` (the cubic spring's slope there), the actuator's (ΔC_L, ΔC_M) per unit
+    action, the control interval ``dt``, J = Σ q_h (Δh/A_h)² + q_α (Δα/A_α)² + r a². Returns K,
+    the closed loop's eigenvalues and the lag states' equations discretised over ``dt``."""
+    A, Bu, _ = section_design_model(cfg, alpha_eq, dCL, dCM)
     n = A.shape[0]
     M = np.zeros((n + 1, n + 1))
     M[:n, :n], M[:n, n] = A * dt, Bu * dt
