@@ -105,7 +105,7 @@ def box_check(seeds, speeds):
     """The largest |observation| per policy over the speeds (fixed U_ratio, turbulence on), and the
     episodes that ended on observation_limit."""
     out = {}
-    for policy in ("uncontrolled", "constant:1", "constant:-1", "lqr", "trim-lqr"):
+    for policy in ("uncontrolled", "constant:1", "constant:-1", "lqr", "trim-lqr:0.75,1,1,1"):
         worst, ends, where = 0.0, 0, None
         for u in speeds:
             venv = gym.make_vec(ENV, num_envs=len(seeds), vectorization_mode="vector_entry_point", U_ratio=u)
@@ -176,21 +176,23 @@ def main(argv=None) -> int:
     res["box"] = box_check(list(range(n_box)), (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5))
     res["box_seeds"] = n_box
 
-    log("5. tuning seeds: the best constant action and trim-lqr's trim")
+    log("5. tuning seeds: the best constant action and trim-lqr's trim and weights")
     tune = range(TUNING_SEED, TUNING_SEED + n_tune)
     consts = {}
     for a in (0.0, 0.25, 0.5, 0.75, 1.0):
         consts[a] = summary(episodes(f"constant:{a:g}", tune))
     best_a = max(consts, key=lambda a: consts[a]["reward"])
     trims = {}
-    for tr in (0.25, 0.5, 0.75, 1.0):
-        trims[tr] = summary(episodes(f"trim-lqr:{tr:g}", tune))
+    for tr in (0.5, 0.75, 1.0):
+        for q_h, q_a, r in ((1, 1, 1), (0.1, 1, 0.1), (0, 1, 0.1), (0, 1, 0.03)):
+            spec = f"{tr:g},{q_h:g},{q_a:g},{r:g}"
+            trims[spec] = summary(episodes(f"trim-lqr:{spec}", tune))
     best_trim = max(trims, key=lambda t: trims[t]["reward"])
     res["tuning"] = {
         "seeds": [TUNING_SEED, TUNING_SEED + n_tune - 1],
         "constants": {f"{a:g}": _public(s) for a, s in consts.items()},
         "best_constant": best_a,
-        "trims": {f"{t:g}": _public(s) for t, s in trims.items()},
+        "trims": {t: _public(s) for t, s in trims.items()},
         "best_trim": best_trim,
     }
 
@@ -200,7 +202,7 @@ def main(argv=None) -> int:
         "U (uncontrolled)": "uncontrolled",
         f"X (constant:{best_a:g})": f"constant:{best_a:g}",
         "lqr (nominal design)": "lqr",
-        "B (trim-lqr)": f"trim-lqr:{best_trim:g}",
+        "B (trim-lqr)": f"trim-lqr:{best_trim}",
     }
     recs = {name: episodes(spec, ev) for name, spec in specs.items()}
     tables = {}
@@ -402,7 +404,10 @@ def page(res) -> str:
             f" {x['pitch_amplitude_deg']:.2f} | {x['terminated']} |"
         )
     add("")
-    add(f"The best constant: a = {t['best_constant']:g}; trim-lqr's best trim: {t['best_trim']:g} (its default).")
+    add(
+        f"The best constant: a = {t['best_constant']:g}; trim-lqr's best trim and weights (trim, q_h, q_α, r):"
+        f" {t['best_trim']} (its default)."
+    )
     add("")
     dis = res["discrimination"]
     add(f"## 6. The discrimination table (evaluation seeds {dis['seeds'][0]}-{dis['seeds'][1]})")

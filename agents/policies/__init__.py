@@ -24,7 +24,7 @@ import gymnasium as gym
 import numpy as np
 
 from ..errors import AgentError
-from .envelope import DEFAULT_TRIM, SCHEDULE, EnvelopeLQR, is_envelope_env, parse_trim_lqr
+from .envelope import DEFAULT_TRIM, DEFAULT_TRIM_WEIGHTS, SCHEDULE, EnvelopeLQR, is_envelope_env, parse_trim_lqr
 from .feedback import OBS_PER_POINT, FeedbackPolicy, neutral_action, parse_feedback
 from .learned import ALGORITHMS, ENV_ID_ATTRIBUTE, PPOPolicy, resolve_model_path
 from .lqr import LQRPolicy, actuator_authority, parse_lqr
@@ -33,6 +33,7 @@ from .section import SECTION_OBS, SectionFeedbackPolicy, is_section_env, section
 __all__ = [
     "ALGORITHMS",
     "DEFAULT_TRIM",
+    "DEFAULT_TRIM_WEIGHTS",
     "SCHEDULE",
     "EnvelopeLQR",
     "is_envelope_env",
@@ -94,7 +95,9 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
             raise AgentError(
                 "trim-lqr is scheduled over the flight envelope: it needs a v2 env (AirfoilFlutterForcing-v2)"
             )
-        return EnvelopeLQR(env, speeds=SCHEDULE, **{"trim": DEFAULT_TRIM, **parse_trim_lqr(arg)})
+        return EnvelopeLQR(
+            env, speeds=SCHEDULE, **{"trim": DEFAULT_TRIM, **DEFAULT_TRIM_WEIGHTS, **parse_trim_lqr(arg)}
+        )
     if kind == "lqr":
         if not is_section_env(env):
             raise AgentError(

@@ -6,7 +6,8 @@
 - ``scheduled-lqr[:q_h,q_alpha,r]``: the LQR about the unpushed equilibrium, designed at each
   speed of :data:`SCHEDULE` and interpolated on the observed airspeed (no trim).
 - ``trim-lqr[:trim,q_h,q_alpha,r]``: a trimmed push plus the LQR about the pushed equilibrium,
-  both scheduled over the speed: at each design speed of :data:`SCHEDULE` (U/U_F 0.9 to 1.5)
+  both scheduled over the speed (defaults: trim 0.75, q_h = 0, q_α = 1, r = 0.03, the tuning's
+  best): at each design speed of :data:`SCHEDULE` (U/U_F 0.9 to 1.5)
   the static equilibrium of the section under the push a = ``trim`` held (the full model's,
   :meth:`UnsteadyFlutterModel.equilibrium`), the actuator's authority about it and the LQR
   there; at the episode's speed (read from the observation's air-data channel) the gains and
@@ -32,12 +33,22 @@ from flutter_env.models import FlutterModel
 from ..errors import AgentError
 from .lqr import advance_lag, design_lqr
 
-__all__ = ["SCHEDULE", "DEFAULT_TRIM", "EnvelopeLQR", "is_envelope_env", "parse_trim_lqr", "pushed_design"]
+__all__ = [
+    "SCHEDULE",
+    "DEFAULT_TRIM",
+    "DEFAULT_TRIM_WEIGHTS",
+    "EnvelopeLQR",
+    "is_envelope_env",
+    "parse_trim_lqr",
+    "pushed_design",
+]
 
 #: The design speeds (U/U_F) of the scheduled designs.
 SCHEDULE = (0.9, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5)
-#: trim-lqr's default push (docs/v2_design.md: the best of 0.25, 0.5, 0.75, 1 on the tuning seeds).
+#: trim-lqr's default push and weights (q_h, q_α, r): the best of docs/v2_design.md's search on the
+#: tuning seeds (trims 0.5, 0.75, 1 by four weightings; the pitch alone, a cheap action).
 DEFAULT_TRIM = 0.75
+DEFAULT_TRIM_WEIGHTS = {"q_h": 0.0, "q_alpha": 1.0, "r": 0.03}
 
 _DESIGNS: dict = {}
 
