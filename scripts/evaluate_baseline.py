@@ -265,6 +265,29 @@ def plot(episodes: list[Episode], summary: dict, out_dir: str, per_u: int = 3) -
     return files
 
 
+def write_summary(args, argv, t0, summary) -> None:
+    """baseline.json of the v1 and v2 runs: the command, the settings and the summary."""
+    result = {
+        "env": args.env,
+        "seeds": args.seeds,
+        "tail": args.tail,
+        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
+        "wall_time_s": time.perf_counter() - t0,
+        "summary": summary,
+    }
+    with open(os.path.join(args.out, "baseline.json"), "w") as f:
+        json.dump(result, f, indent=2)
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
 def run_v1(args, argv) -> int:
     """The v1 baseline: uncontrolled episodes (the segment on its structural damping) from
     the attractor at each U/U_F, batched per speed (agents.evaluate's batched path, the
@@ -300,21 +323,9 @@ def run_v1(args, argv) -> int:
             "lco_amplitude_growth": mean_ci(growths),
         }
         histories[ur] = recs[0]["history"]
-    result = {
-        "env": args.env,
-        "seeds": args.seeds,
-        "tail": args.tail,
-        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
-        "wall_time_s": time.perf_counter() - t0,
-        "summary": summary,
-    }
-    with open(os.path.join(args.out, "baseline.json"), "w") as f:
-        json.dump(result, f, indent=2)
+    write_summary(args, argv, t0, summary)
     try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = _pyplot()
 
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
         for i, (ur, h) in enumerate(histories.items()):
@@ -388,21 +399,9 @@ def run_v2(args, argv) -> int:
                 f" terminated {s['terminated']}/{s['episodes']}",
                 flush=True,
             )
-    result = {
-        "env": args.env,
-        "seeds": args.seeds,
-        "tail": args.tail,
-        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
-        "wall_time_s": time.perf_counter() - t0,
-        "summary": summary,
-    }
-    with open(os.path.join(args.out, "baseline.json"), "w") as f:
-        json.dump(result, f, indent=2)
+    write_summary(args, argv, t0, summary)
     try:
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        plt = _pyplot()
 
         fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True)
         for ax, air in zip(axes, summary, strict=True):
