@@ -275,3 +275,30 @@ def test_sb3_checker(env):
         warnings.simplefilter("always")
         sb3_check(env.unwrapped, warn=True)
     assert [str(w.message) for w in caught] == []
+
+
+def test_vector_autoreset_draws_a_new_speed_and_sets_it():
+    """After a truncation the vector env's next step resets the env (NEXT_STEP): a new speed is
+    drawn, observed, and flown (the batch's springs for that env are the new speed's)."""
+    venv = gym.make_vec(ID, num_envs=2, vectorization_mode="vector_entry_point", max_episode_steps=2)
+    obs, info = venv.reset(seed=[7, 8])
+    first = info["U_ratio"].copy()
+    for _ in range(2):
+        obs, _, term, trunc, info = venv.step(np.zeros((2, 1), np.float32))
+    assert trunc.all() and not term.any()
+    obs, _, _, _, info = venv.step(np.zeros((2, 1), np.float32))  # the autoreset step
+    new = info["U_ratio"]
+    assert not np.allclose(new, first)
+    np.testing.assert_allclose(obs[:, -1], (new - v2c.AIR_DATA_CENTRE) / v2c.AIR_DATA_SCALE, rtol=1e-6)
+    run = venv.unwrapped.batch.run
+    for j, env in enumerate(venv.unwrapped.envs):
+        held = run.sec_par[j].copy()
+        qdd = run.qdd[j].copy()
+        run.set_speed(j, first[j] * env.flutter_speed)
+        old = run.sec_par[j].copy()
+        run.set_speed(j, new[j] * env.flutter_speed)  # the row the autoreset should have set
+        np.testing.assert_array_equal(held, run.sec_par[j])
+        assert not np.array_equal(held, old)  # (the springs depend on the speed)
+        run.qdd[j] = qdd
+        assert env.U_ratio == new[j]
+    venv.close()
