@@ -265,10 +265,11 @@ def plot(episodes: list[Episode], summary: dict, out_dir: str, per_u: int = 3) -
     return files
 
 
-def write_summary(args, argv, t0, summary) -> None:
-    """baseline.json of the v1 and v2 runs: the command, the settings and the summary."""
+def write_summary(args, argv, t0, summary, env=None, **settings) -> None:
+    """baseline.json: the env, its ``settings``, the seeds, the command, the wall time and the summary."""
     result = {
-        "env": args.env,
+        "env": args.env if env is None else env,
+        **settings,
         "seeds": args.seeds,
         "tail": args.tail,
         "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
@@ -468,18 +469,7 @@ def main(argv=None) -> int:
     with scheduler_executor(args.scheduler, args.workers) as executor:
         episodes = map_points(run_episode_task, jobs, executor, workers=args.workers, desc="baseline episodes")
     summary = summarise(episodes, args.tail)
-    result = {
-        "env": env_id,
-        "env_kwargs": env_kwargs,
-        "max_episode_steps": args.max_steps,
-        "seeds": args.seeds,
-        "tail": args.tail,
-        "command": " ".join([os.path.basename(sys.argv[0]), *(argv if argv is not None else sys.argv[1:])]),
-        "wall_time_s": time.perf_counter() - t0,
-        "summary": summary,
-    }
-    with open(os.path.join(args.out, "baseline.json"), "w") as f:
-        json.dump(result, f, indent=2)
+    write_summary(args, argv, t0, summary, env=env_id, env_kwargs=env_kwargs, max_episode_steps=args.max_steps)
     with open(os.path.join(args.out, "episodes.json"), "w") as f:
         json.dump([asdict(ep) for ep in episodes], f)
     files = plot(episodes, summary, args.out)

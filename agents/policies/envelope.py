@@ -132,6 +132,7 @@ class EnvelopeLQR:
         self.K = np.array([d[1]["K"] for d in designs])
         self.designs = [d[1] for d in designs]
         self.air = 6 * base.k + 4  # the air-data entry, after the points' and the section's
+        self._flight = None
         self.lag = None
         self.q_prev = None
         self.last = 0.0
@@ -150,9 +151,11 @@ class EnvelopeLQR:
         base = self.base
         o = np.asarray(obs, dtype=float)
         U = AIR_DATA_CENTRE + AIR_DATA_SCALE * o[self.air]
-        K, q_push, d = self._at(U)
+        if self._flight is None or self._flight[0] != U:
+            # (an episode flies one speed: the schedule's design and the equilibrium there, once)
+            self._flight = (U, *self._at(U), base.envelope_ref.equilibrium(U)["q_eq"])
+        _, K, q_push, d, eq = self._flight
         s = base.scales
-        eq = base.envelope_ref.equilibrium(U)["q_eq"]
         i = 6 * base.k
         x = np.array(
             [
