@@ -12,7 +12,7 @@ import scipy.linalg
 from ...aero.panel import collocation_points, influence_matrix, panel_directions
 from ...aero.wake import panel_potential, panel_velocity
 
-__all__ = ["PITCH_RANGE", "UGeometry", "flow_geometry"]
+__all__ = ["PITCH_RANGE", "FlowArrays", "UGeometry", "flow_arrays", "flow_geometry"]
 
 #: |α - α0| (rad) beyond which the model stops a run: its wake and loads are linearised
 #: about the body frame (UnsteadyFlutterModel._check); an env may stop earlier (pitch_max).
@@ -73,18 +73,20 @@ UGeometry = namedtuple(
 )
 
 
-def flow_geometry(model, Q, panel_base, tol=0.0, cond_max=0.0) -> UGeometry:
-    """The compiled paths' arrays of one unsteady configuration about its undeformed
-    contour (``model`` an :class:`~flutter_env.models.unsteady.model.UnsteadyFlutterModel`,
-    body-frame wake): the Kelvin-eliminated matrix A_u and its inverse, the wake slots' and
-    the far wake's influences, the section's matrices; ``Q`` the sheet's node potentials
-    per unit γ, ``panel_base`` the fast engine's panel columns (the exact path's pair
-    kernels; the transpiration path passes an empty array)."""
-    cfg = model.config
-    flow = model.flow
+FlowArrays = namedtuple(
+    "FlowArrays", ["zc", "e", "L", "c0", "h", "u0", "A_u", "B_u", "Kw", "Pw", "A_w", "B_w", "rates", "Cn", "Cp"]
+)
+
+
+def flow_arrays(flow, z) -> FlowArrays:
+    """The arrays of an :class:`~flutter_env.aero.unsteady.UnsteadyFlow` (body-frame wake) about
+    the contour z that every compiled path reads: collocation points, directions, lengths,
+    circulation weights c, the newest slot's length h and Kelvin's column u, the
+    Kelvin-eliminated matrix A_u = A + u cᵀ and its inverse, the slots' normal influence Kw and
+    node potential Pw per unit circulation (their ends A_w, B_w), the far wake's rates and
+    coefficients (empty without one)."""
     if flow.config.wake != "body":
         raise ValueError("the compiled paths need the body-frame wake (wake='body')")
-    z = model.base_nodes
     n1 = z.size
     n = n1 - 1
     zc = collocation_points(z)
@@ -107,6 +109,22 @@ def flow_geometry(model, Q, panel_base, tol=0.0, cond_max=0.0) -> UGeometry:
         rates, Cn, Cp = far.rates, far.coefficients["normal"], far.coefficients["potential"]
     else:
         rates, Cn, Cp = np.zeros(0), np.zeros((n, 0)), np.zeros((n1, 0))
+    return FlowArrays(zc, e, L, c0, h, u0, A_u, B_u, Kw, Pw, A_w, B_w, rates, Cn, Cp)
+
+
+def flow_geometry(model, Q, panel_base, tol=0.0, cond_max=0.0) -> UGeometry:
+    """The compiled paths' arrays of one unsteady configuration about its undeformed
+    contour (``model`` an :class:`~flutter_env.models.unsteady.model.UnsteadyFlutterModel`,
+    body-frame wake): the Kelvin-eliminated matrix A_u and its inverse, the wake slots' and
+    the far wake's influences, the section's matrices; ``Q`` the sheet's node potentials
+    per unit γ, ``panel_base`` the fast engine's panel columns (the exact path's pair
+    kernels; the transpiration path passes an empty array)."""
+    cfg = model.config
+    flow = model.flow
+    z = model.base_nodes
+    fa = flow_arrays(flow, z)
+    zc, e, c0, h, u0, A_u, B_u = fa.zc, fa.e, fa.c0, fa.h, fa.u0, fa.A_u, fa.B_u
+    Kw, Pw, A_w, B_w, rates, Cn, Cp = fa.Kw, fa.Pw, fa.A_w, fa.B_w, fa.rates, fa.Cn, fa.Cp
     sec_on = model.section
     if sec_on:
         body = model.body

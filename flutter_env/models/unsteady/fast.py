@@ -117,6 +117,25 @@ def _section_row(k_h, k_alpha, C) -> np.ndarray:
     return np.array([k_h, k_alpha, C[0, 0], C[0, 1], C[1, 0], C[1, 1]], dtype=float)
 
 
+def assign_gust(run, e: int, gust) -> None:
+    """Environment e's gust in a compiled run's arrays (``gust_code``, ``gust_par``,
+    ``gust_samples``): a :class:`~flutter_env.aero.inflow.Gust` or None. A sampled gust's
+    record longer than the others' widens every environment's buffer."""
+    if gust is None:
+        run.gust_code[e] = 0
+        run.gust_par[e] = 0.0
+        return
+    run.gust_code[e] = gust.code
+    run.gust_par[e] = (*gust.kernel_parameters, gust.samples.size)
+    samples = gust.samples
+    if samples.size > run.gust_samples.shape[1]:
+        wider = np.zeros((run.N, samples.size))
+        wider[:, : run.gust_samples.shape[1]] = run.gust_samples
+        run.gust_samples = wider
+    run.gust_samples[e] = 0.0
+    run.gust_samples[e, : samples.size] = samples
+
+
 def displaced_structure(model, engine: FastEngine):
     """The fast engine's structure of the nodes a displaced segment moves."""
     return engine.structure(model.segment.changed_nodes())
@@ -199,19 +218,7 @@ class UnsteadyRun:
     def set_gust(self, e: int, gust) -> None:
         """Environment e's gust: a :class:`~flutter_env.aero.inflow.Gust` or None. A sampled
         gust's record longer than the others' widens every environment's buffer."""
-        if gust is None:
-            self.gust_code[e] = 0
-            self.gust_par[e] = 0.0
-            return
-        self.gust_code[e] = gust.code
-        self.gust_par[e] = (*gust.kernel_parameters, gust.samples.size)
-        samples = gust.samples
-        if samples.size > self.gust_samples.shape[1]:
-            wider = np.zeros((self.N, samples.size))
-            wider[:, : self.gust_samples.shape[1]] = self.gust_samples
-            self.gust_samples = wider
-        self.gust_samples[e] = 0.0
-        self.gust_samples[e, : samples.size] = samples
+        assign_gust(self, e, gust)
 
     def load(self, e: int, model) -> None:
         """Copy a dense model's state (its flow included) into environment e."""

@@ -24,6 +24,7 @@ import numpy as np
 
 from ..._checks import MAX_STEPS_PER_CALL, integer, real_number
 from ..._repr import short_repr
+from ...aero.inflow import Gust
 from ...aero.unsteady import Kinematics, UnsteadyFlow
 from ...geometry import Airfoil
 from ...structure.flap import FlapBody, FlapHinge, FlapSection
@@ -63,6 +64,8 @@ class FlapSectionModel(FlowSteppedBody):
         "transpiration": the contour stays undeformed and the flap's angle turns the normals
         of its panels where the wall condition and the pressure use them (first order in β;
         :meth:`~flutter_env.aero.unsteady.UnsteadyFlow.step`'s ``panel_rotation``).
+    gust : :class:`~flutter_env.aero.inflow.Gust` or None — the vertical gust the section
+        flies through (its clock: the flow's t = nΔt from :meth:`reset`).
     """
 
     def __init__(
@@ -76,7 +79,11 @@ class FlapSectionModel(FlowSteppedBody):
         dt: float | None = None,
         flow_options: dict | None = None,
         fidelity: str = "exact",
+        gust: Gust | None = None,
     ):
+        if gust is not None and not isinstance(gust, Gust):
+            raise TypeError(f"gust must be a flutter_env.aero.inflow.Gust or None, got {gust!r}")
+        self.gust = gust
         if fidelity not in FIDELITIES:
             raise ValueError(f"fidelity must be one of {FIDELITIES}, got {fidelity!r}")
         self.fidelity = fidelity
@@ -108,7 +115,7 @@ class FlapSectionModel(FlowSteppedBody):
         if q.shape != (3,) or qd.shape != (3,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
             raise ValueError(f"q and qd must be 3 finite numbers (h, alpha, beta), got {q!r}, {qd!r}")
         kin = Kinematics(alpha=q[1], h=q[0], alpha_dot=qd[1], h_dot=qd[0])
-        self.flow = UnsteadyFlow(self.airfoil, self.flow_config, kin, start=start)
+        self.flow = UnsteadyFlow(self.airfoil, self.flow_config, kin, start=start, gust=self.gust)
         self._start(q, qd)
 
     def simulate(self, T: float, record_every: int = 1) -> FlapTrajectory:

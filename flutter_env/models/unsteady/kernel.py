@@ -197,6 +197,46 @@ def predict_mechanics(
 
 
 @jit_helper
+def panel_gust(g, gc, gp, samples, za, zb, h_new, rot_in, t_new):
+    """The gust's mean vertical velocity over the panel from ``za`` to ``zb`` (body frame) with
+    the section at plunge ``h_new`` and e^{-iα} = ``rot_in`` (:func:`~flutter_env.aero.inflow.gust_mean`)."""
+    Xa = (g.z_ref - 1j * h_new + (za - g.z_ref) * rot_in).real
+    Xb = (g.z_ref - 1j * h_new + (zb - g.z_ref) * rot_in).real
+    rec = samples[: int(gp[6])]
+    return gust_mean(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], rec, Xa, Xb, t_new, g.U)
+
+
+@jit_helper
+def bdf2_rate(first, phi, phi1, phi0, dt, dph):
+    """∂φ/∂t at the nodes: BDF2 from φ at t_{n+1}, t_n, t_{n-1} (backward Euler on the first step)."""
+    if not first:
+        for i in range(phi.size):
+            dph[i] = (3.0 * phi[i] - 4.0 * phi1[i] + phi0[i]) / (2.0 * dt)
+    else:
+        for i in range(phi.size):
+            dph[i] = (phi[i] - phi1[i]) / dt
+
+
+@jit_helper
+def fixed_node_potentials(g, sheet, log_src, G_new, m_new, Qs, Gb, gw, a_new, h_new, phi):
+    """φ at the undeformed nodes (UnsteadyFlow._node_potential): the sheet's ``sheet``, the wake
+    slots', the far wake's, the interior source's (``log_src`` per unit Q/2π), the free stream's
+    at the inertial positions and the circulation's branch term (Γ_b + Γ_w) α/2π."""
+    nr = g.rates.size
+    rot = np.exp(-1j * a_new)
+    for i in range(phi.size):
+        val = sheet[i] + row_dot(g.Pw[i], G_new)
+        for j in range(nr):
+            val += g.Cp[i, j] * m_new[j]
+        if Qs != 0.0:
+            val += (Qs / TWO_PI) * log_src[i]
+        Z = g.z_ref - 1j * h_new + (g.base[i] - g.z_ref) * rot
+        val += g.U * Z.real
+        val += (Gb + gw) * a_new / TWO_PI
+        phi[i] = val
+
+
+@jit_helper
 def panel_pressure(g, ek, no, mid, Vm, ut, dphi_mid, rot, h_new, gc, gp, samples, t_new):
     """(p, |u|²) at a panel's midpoint (UnsteadyFlow._loads): the fluid's tangential velocity
     ``ut`` from φ, its normal one the wall's (``Vm``, inertial), ∂φ/∂t at the fixed point;
@@ -578,10 +618,7 @@ def advance_unsteady(
                         vm = 0.0j
                     W = onset_at(onset0, qd_pred[b, 1], zc, g.z_ref) - vm
                     if gc != 0:  # the gust's mean over the panel (inflow.py), in body components
-                        Xa = (g.z_ref - 1j * q_new[b, 0] + (nd[l] - g.z_ref) * rot_in).real
-                        Xb = (g.z_ref - 1j * q_new[b, 0] + (nd[l + 1] - g.z_ref) * rot_in).real
-                        rec = gust_samples[e, : int(gp[6])]
-                        wg = gust_mean(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], rec, Xa, Xb, t_new, g.U)
+                        wg = panel_gust(g, gc, gp, gust_samples[e], nd[l], nd[l + 1], q_new[b, 0], rot_in, t_new)
                         W = W + 1j * wg * rot
                     if Qs != 0.0:
                         W = W + (Qs / TWO_PI) / np.conj(zc - g.z_src)
@@ -704,13 +741,7 @@ def advance_unsteady(
                     val += g.U * Z.real
                     val += (Gb + gw) * a_new / TWO_PI
                     phi[i] = val
-                # BDF2 (backward Euler on the first step)
-                if nstep[e] >= 1:
-                    for i in range(n1):
-                        dph[i] = (3.0 * phi[i] - 4.0 * phi1[e, i] + phi0[e, i]) / (2.0 * dt)
-                else:
-                    for i in range(n1):
-                        dph[i] = (phi[i] - phi1[e, i]) / dt
+                bdf2_rate(nstep[e] == 0, phi, phi1[e], phi0[e], dt, dph)
                 # the pressure at the panel midpoints and the loads
                 Fx = 0.0 + 0.0j
                 Mom = 0.0

@@ -21,14 +21,17 @@ import numpy as np
 from ..._dense import copy1, row_dot, rows_dot
 from ..._numba import BLOCK, jit
 from ..._status import STATUS_OK, STATUS_TRANSPIRATION
-from ...aero.inflow import gust_mean, onset_at, translation_velocity
+from ...aero.inflow import onset_at, translation_velocity
 from ...aero.kernels import TWO_PI
 from ...structure.kernels import set_nodes
 from .kernel import (
     _shift_wake,
     _source_strength,
+    bdf2_rate,
     commit_points,
     correct_section,
+    fixed_node_potentials,
+    panel_gust,
     panel_pressure,
     point_loads,
     predict_mechanics,
@@ -219,10 +222,9 @@ def advance_transpiration(
                     zc = g.zc0[l]
                     W = onset_at(onset0, qd_pred[b, 1], zc, g.z_ref)
                     if gc != 0:  # the gust's mean over the (fixed) panel, in body components
-                        Xa = (g.z_ref - 1j * q_new[b, 0] + (g.base[l] - g.z_ref) * rot_in).real
-                        Xb = (g.z_ref - 1j * q_new[b, 0] + (g.base[l + 1] - g.z_ref) * rot_in).real
-                        rec = gust_samples[e, : int(gp[6])]
-                        wg = gust_mean(gc, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], rec, Xa, Xb, t_new, g.U)
+                        wg = panel_gust(
+                            g, gc, gp, gust_samples[e], g.base[l], g.base[l + 1], q_new[b, 0], rot_in, t_new
+                        )
                         W = W + 1j * wg * rot
                     if slot < rp and R[slot] == l:
                         W0R[b, slot] = W
@@ -328,22 +330,8 @@ def advance_transpiration(
                 if nr > 0:
                     gw += m_new[0]
                 Qs = Qsrc[b]
-                for i in range(n1):
-                    val = qg[i] + row_dot(g.Pw[i], G_new)
-                    for j in range(nr):
-                        val += g.Cp[i, j] * m_new[j]
-                    if Qs != 0.0:
-                        val += (Qs / TWO_PI) * tr.log_src[i]
-                    Z = g.z_ref - 1j * h_new + (g.base[i] - g.z_ref) * rot
-                    val += g.U * Z.real
-                    val += (Gb + gw) * a_new / TWO_PI
-                    phi[i] = val
-                if nstep[e] >= 1:
-                    for i in range(n1):
-                        dph[i] = (3.0 * phi[i] - 4.0 * phi1[e, i] + phi0[e, i]) / (2.0 * dt)
-                else:
-                    for i in range(n1):
-                        dph[i] = (phi[i] - phi1[e, i]) / dt
+                fixed_node_potentials(g, qg, tr.log_src, G_new, m_new, Qs, Gb, gw, a_new, h_new, phi)
+                bdf2_rate(nstep[e] == 0, phi, phi1[e], phi0[e], dt, dph)
                 # the pressure at the fixed panels' midpoints, the moved ones' normals turned
                 Fx = 0.0 + 0.0j
                 Mom = 0.0
