@@ -29,6 +29,7 @@ ENV_IDS = (
     "AirfoilFlutterForcing-v0",
     "AirfoilFlutter-v1",
     "AirfoilFlutterForcing-v1",
+    "AirfoilFlutter-v2",
     "AirfoilFlutterForcing-v2",
 )
 #: The env classes every id the agents accept must make (the paper's model, v0; the typical
@@ -80,6 +81,8 @@ def _version_note(env_id: str) -> None:
         what = "the paper's model, kept for its reproduction; -v1 is another model"
     elif env_id == "AirfoilFlutterForcing-v1":
         what = "the fixed-speed task of the v1 control study; -v2 is the flight-envelope task"
+    elif env_id == "AirfoilFlutter-v1":
+        what = "the segment damper of the v1 control study; -v2 is the flap's hinge damper over the flight envelope"
     else:
         return
     _told.add(env_id)

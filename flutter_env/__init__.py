@@ -74,12 +74,14 @@ ENTRY_POINTS = {
     "v0": ("flutter_env.envs.v0.env:AirfoilFlutterEnv", "flutter_env.envs.v0.vector:AirfoilFlutterVectorEnv"),
     "v1": ("flutter_env.envs.v1.env:SectionFlutterEnv", "flutter_env.envs.v1.vector:SectionFlutterVectorEnv"),
     "v2": ("flutter_env.envs.v2.env:EnvelopeFlutterEnv", "flutter_env.envs.v2.vector:EnvelopeFlutterVectorEnv"),
+    "v2-flap": ("flutter_env.envs.v2.flap_env:FlapFlutterEnv", "flutter_env.envs.v2.flap_vector:FlapFlutterVectorEnv"),
 }
 for _id, _control, _family in (
     ("AirfoilFlutter-v0", "damping", "v0"),
     ("AirfoilFlutterForcing-v0", "forcing", "v0"),
     ("AirfoilFlutter-v1", "damping", "v1"),
     ("AirfoilFlutterForcing-v1", "forcing", "v1"),
+    ("AirfoilFlutter-v2", "damping", "v2-flap"),
     ("AirfoilFlutterForcing-v2", "forcing", "v2"),
 ):
     if _id not in _registry:

@@ -12,6 +12,9 @@
                           over the speed (:mod:`.envelope`)
     scheduled-lqr[:q_h,q_alpha,r]
                           v2: LQR about the unpushed equilibrium, scheduled over the speed
+    semi-active[:w_h,w_alpha,w_beta,w_alpha_dot]
+                          AirfoilFlutter-v2: the hinge damper on when s·β̇ > 0, s = w · the state's
+                          deviations (default s = α - α_eq), else off (:mod:`.semi_active`)
     ppo:<path>            a stable-baselines3 PPO run folder or model .zip (sac:<path>, td3:<path>
                           for those algorithms' models, e.g. rl-zoo3 runs; :mod:`.learned`)
 
@@ -29,13 +32,18 @@ from .feedback import OBS_PER_POINT, FeedbackPolicy, neutral_action, parse_feedb
 from .learned import ALGORITHMS, ENV_ID_ATTRIBUTE, PPOPolicy, resolve_model_path
 from .lqr import LQRPolicy, actuator_authority, parse_lqr
 from .section import SECTION_OBS, SectionFeedbackPolicy, is_section_env, section_start
+from .semi_active import DEFAULT_SWITCHING, SwitchingDamper, is_flap_env, parse_switching
 
 __all__ = [
     "ALGORITHMS",
     "DEFAULT_TRIM",
     "DEFAULT_TRIM_WEIGHTS",
     "SCHEDULE",
+    "DEFAULT_SWITCHING",
     "EnvelopeLQR",
+    "SwitchingDamper",
+    "is_flap_env",
+    "parse_switching",
     "is_envelope_env",
     "parse_trim_lqr",
     "ENV_ID_ATTRIBUTE",
@@ -84,6 +92,15 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
                 f"feedback on a v1 env takes at most {SECTION_OBS} gains (h, alpha, h_dot, alpha_dot), got {arg!r}"
             )
         return SectionFeedbackPolicy(gains=fb.gains, bias=fb.bias, start=section_start(env))
+    if kind == "semi-active":
+        if not is_flap_env(env):
+            raise AgentError("semi-active switches a hinge damper: it needs AirfoilFlutter-v2 (the flap)")
+        return SwitchingDamper(parse_switching(arg))
+    if kind in ("lqr", "trim-lqr", "scheduled-lqr") and is_flap_env(env):
+        raise AgentError(
+            f"{kind} is designed for the morphing segment's force (v1, AirfoilFlutterForcing-v2); AirfoilFlutter-v2's"
+            " actuator is a hinge damper: use semi-active[:weights], constant:<v> or a learned agent"
+        )
     if kind == "lqr" and is_envelope_env(env):
         return EnvelopeLQR(env, speeds=(1.1,), trim=0.0, **parse_lqr(arg))
     if kind == "scheduled-lqr":
@@ -120,6 +137,6 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
         return PPOPolicy(arg, env, algo=kind)
     raise AgentError(
         f"unknown policy {spec!r}; use uncontrolled, random, constant:<v>, feedback:<g1,g2,...>, lqr[:q_h,q_alpha,r]"
-        " (v1, v2), trim-lqr[:trim,q_h,q_alpha,r] (v2), scheduled-lqr[:q_h,q_alpha,r] (v2), ppo:<path>, sac:<path> or"
-        " td3:<path>"
+        " (v1, v2), trim-lqr[:trim,q_h,q_alpha,r] (v2), scheduled-lqr[:q_h,q_alpha,r] (v2),"
+        " semi-active[:w_h,w_alpha,w_beta,w_alpha_dot] (AirfoilFlutter-v2), ppo:<path>, sac:<path> or td3:<path>"
     )

@@ -54,7 +54,10 @@ _DESIGNS: dict = {}
 
 
 def is_envelope_env(env) -> bool:
-    return hasattr(env.unwrapped, "envelope_ref")
+    """Whether ``env`` is ``AirfoilFlutterForcing-v2``'s (the morphing segment over the envelope)."""
+    from flutter_env.envs.v2.env import EnvelopeFlutterEnv
+
+    return isinstance(env.unwrapped, EnvelopeFlutterEnv)
 
 
 def _authority(cfg, alpha, F_max, trim):

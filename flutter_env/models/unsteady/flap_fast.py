@@ -182,7 +182,8 @@ class FlapRun:
     def set_speed(self, e: int, U_star: float) -> None:
         """Environment e flies at U/(b ω_α) = ``U_star`` (U∞ and the flow fixed: the springs
         and structural damping of ω_α = U∞/(b U_star); the mass matrix does not change). Its
-        acceleration is made consistent with the new springs."""
+        acceleration is made consistent with the new springs (and the environment's hinge damper
+        as it is set now)."""
         U_star = float(U_star)
         if not (math.isfinite(U_star) and U_star > 0):
             raise ValueError(f"U_star must be a finite number > 0, got {U_star!r}")
