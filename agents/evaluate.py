@@ -310,7 +310,8 @@ def main(argv=None) -> int:
         "--policy",
         default="uncontrolled",
         help="uncontrolled | random | constant:<v> | feedback:<gains> | lqr[:q_h,q_alpha,r] (v1, v2)"
-        " | trim-lqr[:trim,q_h,q_alpha,r] (v2) | ppo:<path> | sac:<path> | td3:<path> (default: %(default)s)",
+        " | trim-lqr[:trim,q_h,q_alpha,r] (v2) | semi-active[:w_h,w_alpha,w_beta,w_alpha_dot] (AirfoilFlutter-v2)"
+        " | ppo:<path> | sac:<path> | td3:<path> (default: %(default)s)",
     )
     ap.add_argument(
         "--episodes", type=positive_int, default=None, help="default 20; on the v2 ids their protocol's 100"

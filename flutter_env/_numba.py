@@ -89,6 +89,7 @@ KERNEL_MODULES = (
     "models/quasi_steady/stepper.py",
     "models/unsteady/kernel.py",
     "models/unsteady/kernel_transpiration.py",
+    "models/unsteady/kernel_flap.py",
 )
 
 #: Modules without kernels whose module-level constants kernels read (compiled in as
@@ -256,6 +257,7 @@ COMPILE_ESTIMATES = {
     "quasi-steady model": "15 s",
     "unsteady model": "30 s",
     "unsteady model, transpiration": "10 s",
+    "flap section, transpiration": "10 s",
     "panel update": "10 s",
     "potential update": "5 s",
 }

@@ -68,6 +68,8 @@ Sections (``--sections``, default all):
     engine (``fidelity="transpiration"``, von Kármán turbulence, v2's segment damping), random
     actions, blocks alternating, ratio block by block: one ``gym.make`` env and the batched
     vector env at N = 64 (v2's envs each at their own speed).
+(k) an AirfoilFlutter-v2 env step (the flap on its own compiled path, ``models/unsteady/flap_fast``)
+    against an AirfoilFlutter-v1 step on the transpiration engine with turbulence, as (j).
 
 Timings on a shared machine are noisy: every figure is a median over
 repeated blocks, compared things alternate block by block, ratios are taken
@@ -109,7 +111,7 @@ def _parse(argv=None):
     p.add_argument("--kernel-threads", default="1,2", help="numba kernel thread counts for (b) (default 1,2)")
     p.add_argument("--profile", action="store_true", help="also profile a v1 vector-env step and a v1 substep")
     p.add_argument("--sizes", default="15,30,60,120", help="points per interval for (a) (n = 8 P)")
-    p.add_argument("--sections", default="abcdefghij", help="which sections to run, e.g. 'be' (default: abcdefghij)")
+    p.add_argument("--sections", default="abcdefghijk", help="which sections to run, e.g. 'be' (default: abcdefghijk)")
     return p.parse_args(argv)
 
 
@@ -1204,16 +1206,29 @@ def bench_transpiration(quick: bool) -> dict:
 def bench_v2(quick: bool) -> dict:
     """(j) an AirfoilFlutterForcing-v2 env step against an AirfoilFlutterForcing-v1 step on the same
     engine (transpiration) with the same turbulence, blocks alternating: one env, and N = 64 batched."""
+    v1_kw = {"fidelity": "transpiration", "gust": "von_karman", "segment_damping": 5.0}
+    return bench_pair(quick, "AirfoilFlutterForcing-v1", v1_kw, "AirfoilFlutterForcing-v2")
+
+
+def bench_flap_v2(quick: bool) -> dict:
+    """(k) an AirfoilFlutter-v2 env step (the flap on its compiled path) against an AirfoilFlutter-v1
+    step on the transpiration engine with turbulence, blocks alternating: one env, and N = 64 batched."""
+    v1_kw = {"fidelity": "transpiration", "gust": "von_karman"}
+    return bench_pair(quick, "AirfoilFlutter-v1", v1_kw, "AirfoilFlutter-v2")
+
+
+def bench_pair(quick: bool, v1_id: str, v1_kw: dict, v2_id: str) -> dict:
+    """A v2 id's env step against a v1 id's (``v1_kw`` its arguments), random actions, blocks
+    alternating, ratios block by block: one ``gym.make`` env, and the vector envs at N = 64."""
     import gymnasium as gym
 
     import flutter_env  # noqa: F401
 
     repeats = 2 if quick else 5
     block = 1.0 if quick else 2.5
-    v1_kw = {"fidelity": "transpiration", "gust": "von_karman", "segment_damping": 5.0}
     rng = np.random.default_rng(0)
-    out = {"v1_kwargs": v1_kw, "repeats": repeats}
-    envs = {"v1": gym.make("AirfoilFlutterForcing-v1", **v1_kw), "v2": gym.make("AirfoilFlutterForcing-v2")}
+    out = {"v1_id": v1_id, "v2_id": v2_id, "v1_kwargs": v1_kw, "repeats": repeats}
+    envs = {"v1": gym.make(v1_id, **v1_kw), "v2": gym.make(v2_id)}
     for e in envs.values():
         e.reset(seed=0)
         e.step(np.array([0.3], dtype=np.float32))
@@ -1234,8 +1249,8 @@ def bench_v2(quick: bool) -> dict:
     }
     N = 64
     venvs = {
-        "v1": gym.make_vec("AirfoilFlutterForcing-v1", num_envs=N, vectorization_mode="vector_entry_point", **v1_kw),
-        "v2": gym.make_vec("AirfoilFlutterForcing-v2", num_envs=N, vectorization_mode="vector_entry_point"),
+        "v1": gym.make_vec(v1_id, num_envs=N, vectorization_mode="vector_entry_point", **v1_kw),
+        "v2": gym.make_vec(v2_id, num_envs=N, vectorization_mode="vector_entry_point"),
     }
     for v in venvs.values():
         v.reset(seed=0)
@@ -1351,6 +1366,10 @@ def main(args) -> dict:
         print("\n(j) an AirfoilFlutterForcing-v2 step against a v1 step on the same engine (transpiration, turbulence)")
         res["v2"] = bench_v2(args.quick)
         save()
+    if "k" in sections:
+        print("\n(k) an AirfoilFlutter-v2 step (the flap's compiled path) against a v1 damping step (transpiration)")
+        res["flap_v2"] = bench_flap_v2(args.quick)
+        save()
     if args.profile:
         res["profile_v1"] = profile_v1(args.quick)
         save()
@@ -1371,6 +1390,10 @@ def main(args) -> dict:
         for name, key in (("one env", "single"), ("N = 64", "batched")):
             x = res["v2"][key]["ratio" if key == "single" else "cost_ratio"]
             print(f"  v2 step / v1 step ({name}, same engine): x{x:.2f} <= 1.2: {_target(x <= 1.2)}")
+    if "flap_v2" in res:
+        for name, key in (("one env", "single"), ("N = 64", "batched")):
+            x = res["flap_v2"][key]["ratio" if key == "single" else "cost_ratio"]
+            print(f"  AirfoilFlutter-v2 step / AirfoilFlutter-v1 step ({name}): x{x:.2f} <= 1.2: {_target(x <= 1.2)}")
     for env_id, r in res.get("ppo", {}).get("ids", {}).items():
         t = r["time_163840_s"]
         print(f"  PPO {env_id}: 163,840 steps in {t / 60:.1f} min <= 5 min: {_target(t <= 300)}")

@@ -45,9 +45,9 @@ def log(msg):
     print(msg, file=sys.stderr, flush=True)
 
 
-def episodes(policy, seeds, **kw):
+def episodes(policy, seeds, env_id=ENV, **kw):
     t = time.perf_counter()
-    recs = run_episodes_batched(ENV, policy, list(seeds), kw)
+    recs = run_episodes_batched(env_id, policy, list(seeds), kw)
     log(f"  {policy:>16s} {kw}: {len(recs)} episodes in {time.perf_counter() - t:.0f} s")
     return recs
 
@@ -78,6 +78,22 @@ def paired(a, b):
     d = np.asarray(a["_rewards"]) - np.asarray(b["_rewards"])
     ci = mean_ci95(d)
     return {"mean": ci.mean, "ci95": ci.half_width}
+
+
+def per_band(recs: dict) -> dict:
+    """Each policy's summary per speed band of the envelope (1.0-1.1, ..., 1.3-1.4, the top
+    band closed), at the default weights."""
+    out = {}
+    for name, r in recs.items():
+        out[name] = {}
+        for lo, hi in ((1.0, 1.1), (1.1, 1.2), (1.2, 1.3), (1.3, 1.4)):
+            sel = [x for x in r if lo <= x["U_ratio"] < hi or (hi == 1.4 and x["U_ratio"] == 1.4)]
+            if sel:
+                s = summary(sel)
+                out[name][f"{lo:g}-{hi:g}"] = {
+                    k: s[k] for k in ("reward", "lift_gain", "fatigue", "pitch_amplitude_deg")
+                } | {"episodes": len(sel)}
+    return out
 
 
 def cycle_table():
@@ -227,19 +243,7 @@ def main(argv=None) -> int:
         "policies": specs,
         "tables": tables,
     }
-    # per speed band, at the default weight
-    bands = [(1.0, 1.1), (1.1, 1.2), (1.2, 1.3), (1.3, 1.4)]
-    per_band = {}
-    for name, r in recs.items():
-        per_band[name] = {}
-        for lo, hi in bands:
-            sel = [x for x in r if lo <= x["U_ratio"] < hi or (hi == 1.4 and x["U_ratio"] == 1.4)]
-            if sel:
-                s = summary(sel)
-                per_band[name][f"{lo:g}-{hi:g}"] = {
-                    k: s[k] for k in ("reward", "lift_gain", "fatigue", "pitch_amplitude_deg")
-                } | {"episodes": len(sel)}
-    res["per_band"] = per_band
+    res["per_band"] = per_band(recs)  # at the default weight
     res["wall_time_s"] = time.perf_counter() - t0
     res["grid"] = list(SPEED_GRID)
     os.makedirs(args.out, exist_ok=True)
@@ -496,10 +500,9 @@ def page(res) -> str:
             )
         add("")
     add(
-        "The damping id's v2 (`AirfoilFlutter-v2`, a hinged trailing-edge flap with a hinge damper: its design "
-        "study is docs/flap_design/flap_design.md) is not registered: the flap's flow runs only on the dense "
-        "path (about 3.6 ms per substep, 30 s per episode), too slow for this table or for training; it needs "
-        "the compiled path first."
+        "The damping id's v2 (`AirfoilFlutter-v2`: this flap, its hinge damper the action, on the flap's compiled "
+        "path) has its own design page, docs/v2_flap_design.md (`scripts/v2_flap_design.py`): there c_max is "
+        "0.45 of the critical damping, the largest at which a semi-active law keeps room over the damper held on."
     )
     add("")
     return "\n".join(L)

@@ -203,9 +203,12 @@ def test_bad_arguments_name_themselves(kwargs, match):
         gym.make(ID, **kwargs)
 
 
-def test_strong_turbulence_warns_with_the_measured_rates():
-    with pytest.warns(UserWarning, match="pitch limit"):
-        gym.make(ID, gust_options={"intensity": 0.08}).close()
+def test_turbulence_beyond_the_measured_range_warns():
+    with pytest.warns(UserWarning, match="not measured"):
+        gym.make(ID, gust_options={"intensity": 0.1}).close()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        gym.make(ID, gust_options={"intensity": 0.08}).close()  # (measured: no pitch-limit end in 50)
 
 
 def test_policies_refuse_the_wrong_actuator(env):

@@ -111,3 +111,20 @@ AirfoilFlutterForcing-v2:
   learning_rate: 0.0003
   ent_coef: 0.0
   clip_range: 0.2
+# v2 damping (the flap's hinge damper over the envelope; docs/v2_flap_design.md): the forcing
+# id's settings; exploration starts at a = 0 (half the damper, between the best constant, a = 1,
+# and the on-off law's two settings); std 0.37 as for forcing.
+AirfoilFlutter-v2:
+  n_timesteps: 1000000
+  policy: MlpPolicy
+  n_envs: 16
+  normalize: {norm_obs: true, norm_reward: true}
+  policy_kwargs: {net_arch: [64, 64], log_std_init: -1.0}
+  n_steps: 256
+  batch_size: 512
+  n_epochs: 10
+  gamma: 0.99
+  gae_lambda: 0.95
+  learning_rate: 0.0003
+  ent_coef: 0.0
+  clip_range: 0.2

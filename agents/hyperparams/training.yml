@@ -27,3 +27,7 @@ AirfoilFlutterForcing-v2:
   vectorization: batched
   eval_freq: 65536
   eval_episodes: 4
+AirfoilFlutter-v2:
+  vectorization: batched
+  eval_freq: 65536
+  eval_episodes: 4

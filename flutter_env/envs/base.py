@@ -15,6 +15,9 @@ import numpy as np
 from .._checks import integer, real_number
 
 __all__ = [
+    "delayed_action",
+    "noisy_observation",
+    "push_samples",
     "check_action",
     "choice",
     "config_key",
@@ -150,3 +153,42 @@ def reset_mask(mask, n: int) -> np.ndarray | None:
             f" (dtype {arr.dtype}, shape {arr.shape})"
         )
     return arr
+
+
+def push_samples(window: np.ndarray, pos: int, samples: np.ndarray) -> int:
+    """Write ``samples`` into the ring buffer ``window`` from position ``pos`` (the oldest kept
+    sample) on; return the new position. More samples than the window holds keep the last ones."""
+    n = window.size
+    m = samples.size
+    if m >= n:
+        window[:] = samples[-n:]
+        return 0
+    end = pos + m
+    if end <= n:
+        window[pos:end] = samples
+    else:
+        window[pos:] = samples[: n - pos]
+        window[: end - n] = samples[n - pos :]
+    return end % n
+
+
+def delayed_action(env, a: float) -> float:
+    """The action that acts this control step for an env with ``action_delay`` (its FIFO
+    ``_queue``), then ``action_rate_limit`` about the last applied one (``_applied``), which it
+    updates."""
+    if env.action_delay:
+        env._queue.append(a)
+        a = env._queue.popleft()
+    if env.action_rate_limit is not None:
+        a = float(np.clip(a, env._applied - env.action_rate_limit, env._applied + env.action_rate_limit))
+    env._applied = float(a)
+    return env._applied
+
+
+def noisy_observation(env, obs) -> np.ndarray:
+    """``obs`` with the env's Gaussian ``observation_noise`` (its own generator), clipped to the
+    box, as float32."""
+    if env.observation_noise > 0:
+        obs = obs + env.observation_noise * env.np_random.standard_normal(obs.shape)
+        obs = np.clip(obs, -env.observation_limit, env.observation_limit)
+    return obs.astype(np.float32)

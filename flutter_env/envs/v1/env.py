@@ -30,7 +30,7 @@ from ...models import FlutterModel
 from ...models.config import FIDELITIES
 from ...models.unsteady import fast as uf
 from ...structure.actuator import TrailingEdgeSegment
-from ..base import check_action, choice
+from ..base import check_action, choice, delayed_action, noisy_observation
 from ..gusts import EpisodeGust, check_gust
 from .batch import Batch, StepResult, restore, snapshot
 from .config import (
@@ -482,13 +482,7 @@ class SectionFlutterEnv(gym.Env):
 
     def apply_action(self, a: float) -> float:
         """The action that acts this control step: delayed, then rate-limited."""
-        if self.action_delay:
-            self._queue.append(a)
-            a = self._queue.popleft()
-        if self.action_rate_limit is not None:
-            a = float(np.clip(a, self._applied - self.action_rate_limit, self._applied + self.action_rate_limit))
-        self._applied = float(a)
-        return self._applied
+        return delayed_action(self, a)
 
     def point_observation(self, run, e: int, xi_0, phi_0) -> list:
         """The points' entries of env e's observation, about the points ``xi_0`` and potentials
@@ -637,10 +631,7 @@ class SectionFlutterEnv(gym.Env):
         return self.gust_info(run, e, info)
 
     def noisy(self, obs):
-        if self.observation_noise > 0:
-            obs = obs + self.observation_noise * self.np_random.standard_normal(obs.shape)
-            obs = np.clip(obs, -self.observation_limit, self.observation_limit)
-        return obs.astype(np.float32)
+        return noisy_observation(self, obs)
 
     # -- Gymnasium API ------------------------------------------------------------
 

@@ -37,8 +37,7 @@ class SectionFlutterVectorEnv(VectorEnv):
             raise ValueError("the vector env does not render; render a single env")
         self.envs = [self.env_class(**kwargs, _batch=False) for _ in range(self.num_envs)]
         e0 = self.envs[0]
-        self.batch = Batch(e0.config, self.num_envs, e0.pitch_limit)
-        e0.check_observation_box(self.batch.run)
+        self.batch = self._make_batch(e0)
         self.single_action_space = e0.action_space
         self.single_observation_space = e0.observation_space
         self.action_space = batch_space(self.single_action_space, self.num_envs)
@@ -94,22 +93,15 @@ class SectionFlutterVectorEnv(VectorEnv):
             for j in resetting:
                 infos[j] = rinfo[j]
         active = ~np.isin(np.arange(N), resetting)
-        k = self.envs[0].k
-        c_tot = np.zeros((N, k))
-        c_ctrl = np.zeros((N, k))
-        force = np.zeros((N, k), dtype=complex)
         applied = np.zeros(N)
         for j in np.flatnonzero(active):
-            env = self.envs[j]
-            applied[j] = env.apply_action(float(acts[j, 0]))
-            c_tot[j], c_ctrl[j], force[j] = env.controls(applied[j])
-            env.gust_ahead(self.batch, j)
-        e0 = self.envs[0]
-        res = self.batch.step(
-            active, c_tot, c_ctrl, force, e0.substeps, e0.own.q_eq[1], e0.ref.pitch_amplitude, e0.F_max
-        )
+            applied[j] = self.envs[j].apply_action(float(acts[j, 0]))
+        controls = self._controls(active, applied)
         for j in np.flatnonzero(active):
-            obs, r, t, info = self.envs[j].finish_step(self.batch.run, j, res, applied[j], c_ctrl[j], force[j])
+            self.envs[j].gust_ahead(self.batch, j)
+        res = self._batch_step(active, controls)
+        for j in np.flatnonzero(active):
+            obs, r, t, info = self._finish(j, res, applied[j], controls)
             self._obs[j] = self.envs[j].noisy(obs)
             rewards[j], term[j], infos[j] = r, t, info
             self._elapsed[j] += 1
@@ -117,6 +109,35 @@ class SectionFlutterVectorEnv(VectorEnv):
                 trunc[j] = True
         self._done = term | trunc
         return self._obs.copy(), rewards, term, trunc, stack_infos(infos)
+
+    # -- the family's batch (the flap's vector env overrides these four) ----------------
+
+    def _make_batch(self, e0):
+        """The batch of the N envs, its observation box checked on env 0's starts."""
+        batch = Batch(e0.config, self.num_envs, e0.pitch_limit)
+        e0.check_observation_box(batch.run)
+        return batch
+
+    def _controls(self, active, applied):
+        """Each active env's actuator inputs for its applied action: (c_total, c_ctrl, force)."""
+        N, k = self.num_envs, self.envs[0].k
+        c_tot = np.zeros((N, k))
+        c_ctrl = np.zeros((N, k))
+        force = np.zeros((N, k), dtype=complex)
+        for j in np.flatnonzero(active):
+            c_tot[j], c_ctrl[j], force[j] = self.envs[j].controls(applied[j])
+        return c_tot, c_ctrl, force
+
+    def _batch_step(self, active, controls):
+        e0 = self.envs[0]
+        c_tot, c_ctrl, force = controls
+        return self.batch.step(
+            active, c_tot, c_ctrl, force, e0.substeps, e0.own.q_eq[1], e0.ref.pitch_amplitude, e0.F_max
+        )
+
+    def _finish(self, j, res, applied, controls):
+        _, c_ctrl, force = controls
+        return self.envs[j].finish_step(self.batch.run, j, res, applied, c_ctrl[j], force[j])
 
     def close_extras(self, **kwargs):
         for env in self.envs:

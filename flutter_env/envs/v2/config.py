@@ -97,18 +97,50 @@ def check_envelope(envelope) -> tuple[float, float]:
     return float(lo), float(hi)
 
 
-def intensity_warning(intensity: float) -> str | None:
-    """The warning for a turbulence intensity above :data:`QUIET_INTENSITY`, with the measured rates."""
-    if intensity <= QUIET_INTENSITY:
+def intensity_warning(
+    intensity: float, ends: dict = PITCH_LIMIT_ENDS, quiet: float = QUIET_INTENSITY, page: str = "docs/v2_design.md"
+) -> str | None:
+    """The warning for a turbulence intensity above ``quiet``, with the measured rates ``ends``
+    (intensity: (episodes that left the pitch limit, episodes); by default the forcing id's)."""
+    if intensity <= quiet:
         return None
-    rates = ", ".join(f"{n} of {m} at {s:g}" for s, (n, m) in PITCH_LIMIT_ENDS.items() if s > QUIET_INTENSITY)
+    rates = ", ".join(f"{n} of {m} at {s:g}" for s, (n, m) in ends.items() if s > quiet)
+    above = (
+        f" and in {rates} (von Kármán, {page}); many episodes will end on pitch_limit"
+        if rates
+        else f" (von Kármán, {page}); larger intensities were not measured: episodes may end on pitch_limit"
+    )
     return (
-        f"gust_options intensity = {intensity:g} is above {QUIET_INTENSITY:g}: measured over the default envelope,"
-        f" the uncontrolled section left the pitch limit in none of 50 episodes up to {QUIET_INTENSITY:g} and in"
-        f" {rates} (von Kármán, docs/v2_design.md); many episodes will end on pitch_limit"
+        f"gust_options intensity = {intensity:g} is above {quiet:g}: measured over the default envelope,"
+        f" the uncontrolled section left the pitch limit in none of 50 episodes up to {quiet:g}" + above
     )
 
 
 def check_weight(name: str, value) -> float:
     """A reward weight: a finite number ≥ 0 (at most 1e3), or ValueError naming it."""
     return real_number(name, value, low=0.0, high=1e3, why="a reward weight: finite and >= 0")
+
+
+def episode_start(env, options):
+    """The envelope's draw at reset, shared by the v2 envs: the speed (``options["U_ratio"]``, else
+    the env's ``fixed_U_ratio``, else uniform over its ``envelope``), set as the env's flight, and
+    the grid speed's reference nearest it; with a start state of its cycle (a snapshot, its pitch
+    history kept as ``env._start_history``) where the grid speed keeps a cycle, else None (the
+    caller kicks the equilibrium)."""
+    opts = {} if options is None else dict(options)
+    unknown = sorted(set(opts) - {"U_ratio"})
+    if unknown:
+        raise ValueError(f"reset options {unknown} are not known; known: ['U_ratio']")
+    if "U_ratio" in opts:
+        u = real_number("options['U_ratio']", opts["U_ratio"], low=SPEED_RANGE[0], high=SPEED_RANGE[1])
+    elif env.fixed_U_ratio is not None:
+        u = env.fixed_U_ratio
+    else:
+        u = float(env.np_random.uniform(*env.envelope))
+    env._set_flight(u)
+    sp = env.envelope_ref.nearest(u)
+    if sp.cycle:
+        j = int(env.np_random.integers(len(sp.snapshots)))
+        env._start_history = sp.histories[j]
+        return sp, sp.snapshots[j]
+    return sp, None

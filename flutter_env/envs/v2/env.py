@@ -20,7 +20,7 @@ from ..._checks import real_number
 from ...errors import SimulationError
 from ...models import FlutterModel
 from ...models.unsteady import fast as uf
-from ..base import choice
+from ..base import choice, push_samples
 from ..v1.batch import Batch, restore, snapshot
 from ..v1.config import DEFAULT_MAX_EPISODE_STEPS, DEFAULT_U_RATIO
 from ..v1.env import SectionFlutterEnv
@@ -39,6 +39,7 @@ from .config import (
     SPEED_RANGE,
     check_envelope,
     check_weight,
+    episode_start,
     intensity_warning,
 )
 from .reference import envelope_reference
@@ -148,7 +149,8 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
 
     * v2: v1's section over a flight envelope, in turbulence, with a fatigue-priced reward and
       the transpiration engine by default (v1's control study found that neither v1 task needs
-      a controller). The damping id's v2 (a hinged flap damper) is not registered yet.
+      a controller). The damping id's v2 is `AirfoilFlutter-v2` (a hinged flap's damper:
+      :class:`~flutter_env.envs.v2.flap_env.FlapFlutterEnv`).
     """
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
@@ -273,22 +275,9 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
         return snapshot(tmp, 0)
 
     def _start_snapshot(self, options) -> dict:
-        opts = {} if options is None else dict(options)
-        unknown = sorted(set(opts) - {"U_ratio"})
-        if unknown:
-            raise ValueError(f"reset options {unknown} are not known; known: ['U_ratio']")
-        if "U_ratio" in opts:
-            u = real_number("options['U_ratio']", opts["U_ratio"], low=SPEED_RANGE[0], high=SPEED_RANGE[1])
-        elif self.fixed_U_ratio is not None:
-            u = self.fixed_U_ratio
-        else:
-            u = float(self.np_random.uniform(*self.envelope))
-        self._set_flight(u)
-        sp = self.envelope_ref.nearest(u)
-        if sp.cycle:
-            j = int(self.np_random.integers(len(sp.snapshots)))
-            self._start_history = sp.histories[j]
-            return sp.snapshots[j]
+        sp, start = episode_start(self, options)
+        if start is not None:
+            return start
         kick = float(self.np_random.uniform(*self.perturbation_range)) * (
             1.0 if self.np_random.random() < 0.5 else -1.0
         )
@@ -335,20 +324,8 @@ class EnvelopeFlutterEnv(SectionFlutterEnv):
 
     def _push_window(self, samples) -> float:
         """Add the step's pitch samples to the last-period window; the fatigue over it."""
-        w, n = self._window, self._window.size
-        m = samples.size
-        if m >= n:
-            w[:] = samples[-n:]
-            self._pos = 0
-        else:
-            end = self._pos + m
-            if end <= n:
-                w[self._pos : end] = samples
-            else:
-                w[self._pos :] = samples[: n - self._pos]
-                w[: end - n] = samples[n - self._pos :]
-            self._pos = end % n
-        return float(np.var(w)) / self.fatigue_unit
+        self._pos = push_samples(self._window, self._pos, samples)
+        return float(np.var(self._window)) / self.fatigue_unit
 
     def finish_step(self, run, e, res, action_applied, c_ctrl, force_e) -> tuple:
         obs, _, terminated, info = super().finish_step(run, e, res, action_applied, c_ctrl, force_e)

@@ -20,7 +20,7 @@ from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
 from ..._checks import integer, real_number
-from ..base import check_action, choice
+from ..base import check_action, choice, delayed_action, noisy_observation, push_samples
 from ..gusts import EpisodeGust, check_gust
 from ..v1.config import DEFAULT_ALPHA0, DEFAULT_BETA, DEFAULT_MAX_EPISODE_STEPS, DEFAULT_PITCH_LIMIT
 from .config import (
@@ -29,16 +29,26 @@ from .config import (
     DEFAULT_EFFORT_WEIGHT,
     DEFAULT_ENVELOPE,
     DEFAULT_FATIGUE_WEIGHT,
-    DEFAULT_TURBULENCE,
     FATIGUE_AMPLITUDE,
     SCALE_SPEED,
     SPEED_GRID,
     SPEED_RANGE,
     check_envelope,
     check_weight,
+    episode_start,
     intensity_warning,
 )
-from .flap_config import DEFAULT_C_MAX_FRACTION, DEFAULT_SUBSTEPS, DT, FLAP_FLUTTER_SPEED, N_PANELS, flap_system
+from .flap_config import (
+    DEFAULT_C_MAX_FRACTION,
+    DEFAULT_SUBSTEPS,
+    DT,
+    FLAP_FLUTTER_SPEED,
+    FLAP_PITCH_LIMIT_ENDS,
+    FLAP_QUIET_INTENSITY,
+    FLAP_TURBULENCE,
+    N_PANELS,
+    flap_system,
+)
 from .flap_reference import FlapBatch, flap_reference, restore
 
 __all__ = ["FlapFlutterEnv"]
@@ -53,7 +63,8 @@ class FlapFlutterEnv(gym.Env):
     Suppress the flutter of a typical section with a hinged trailing-edge flap by setting the
     damping of its hinge (a semi-active damper: it can only resist the flap's rotation), at a
     speed U/U_F drawn per episode from the flight envelope (1.0-1.4 by default), through von
-    Kármán turbulence (σ_w/U∞ = 0.01, L = 10 b). The section is v1's (Lee, Price & Wong's
+    Kármán turbulence (σ_w/U∞ = 0.02, L = 10 b: twice the forcing id's, sized so that it raises
+    the cycle's p90 amplitude at 1.1 by ≥ 10 %). The section is v1's (Lee, Price & Wong's
     structure, hardening cubic pitch spring β_α = 40, α0 = 3°) on NACA 0002, chord 2 (b = 1),
     in the unsteady panel flow, with a flap aft of x/c = 0.75: mass-balanced, r_β² = 0.005, a
     hinge spring at ω_β = 0.4 ω_α with 2 % structural damping. The free flap takes part in the
@@ -86,7 +97,7 @@ class FlapFlutterEnv(gym.Env):
     As `AirfoilFlutterForcing-v2`'s: r = ΔC_L - w_f fatigue - w_e effort [- termination cost],
     per control step; ΔC_L the step's mean lift over the static equilibrium's at the episode's
     speed; fatigue = ⟨(α - ᾱ)²⟩/(A_F²/2) over the last flutter period (the nominal cycle's at
-    U/U_F = 1.1, about 18 time units), A_F = 4.5°; effort = ((a + 1)/2)² = (c/c_max)²; w_f = 0.17,
+    U/U_F = 1.1, 16.4 time units), A_F = 4.5°; effort = ((a + 1)/2)² = (c/c_max)²; w_f = 0.17,
     w_e = 0 (the forcing id's weights: one scale across the v2 tasks). A damper cannot trim, so
     ΔC_L stays within ±0.01: the task is the fatigue. The termination cost (default): the
     registered episode's remaining steps times w_f times the largest fatigue inside the pitch
@@ -115,7 +126,7 @@ class FlapFlutterEnv(gym.Env):
     | `U_ratio` | None | None or [0.9, 1.5] | a fixed U/U_F instead of the envelope's draw |
     | `envelope` | (1.0, 1.4) | low ≤ high in [0.9, 1.5] | the per-episode draw of U/U_F |
     | `gust` | `"von_karman"` | v1's gusts or None | each episode's gust (None: still air) |
-    | `gust_options` | None | a dict | over `DEFAULT_TURBULENCE` (σ_w/U∞ 0.01, L/b 10) |
+    | `gust_options` | None | a dict | over `FLAP_TURBULENCE` (σ_w/U∞ 0.02, L/b 10) |
     | `fatigue_weight` | 0.17 | [0, 1e3] | w_f |
     | `effort_weight` | 0 | [0, 1e3] | w_e |
     | `termination_penalty` | None | None or [0, 1e6] | None: the rule of Rewards |
@@ -203,11 +214,16 @@ class FlapFlutterEnv(gym.Env):
         self.perturbation_range = (lo, hi)
         self.render_mode = render_mode
         if gust in ("dryden", "von_karman"):
-            gust_options = {**DEFAULT_TURBULENCE, **(gust_options or {})}
+            gust_options = {**FLAP_TURBULENCE, **(gust_options or {})}
         self.gust = gust
         self.gust_parameters = check_gust(gust, gust_options, DEFAULT_MAX_EPISODE_STEPS * self.substeps * DT)
         if gust in ("dryden", "von_karman"):
-            why = intensity_warning(float(self.gust_parameters["intensity"]))
+            why = intensity_warning(
+                float(self.gust_parameters["intensity"]),
+                FLAP_PITCH_LIMIT_ENDS,
+                FLAP_QUIET_INTENSITY,
+                "docs/v2_flap_design.md",
+            )
             if why is not None:
                 warnings.warn(why, UserWarning, stacklevel=2)
         self.system = flap_system(beta_alpha=beta_alpha, alpha0=alpha0)
@@ -269,22 +285,9 @@ class FlapFlutterEnv(gym.Env):
             )
 
     def _start_snapshot(self, options) -> dict:
-        opts = {} if options is None else dict(options)
-        unknown = sorted(set(opts) - {"U_ratio"})
-        if unknown:
-            raise ValueError(f"reset options {unknown} are not known; known: ['U_ratio']")
-        if "U_ratio" in opts:
-            u = real_number("options['U_ratio']", opts["U_ratio"], low=SPEED_RANGE[0], high=SPEED_RANGE[1])
-        elif self.fixed_U_ratio is not None:
-            u = self.fixed_U_ratio
-        else:
-            u = float(self.np_random.uniform(*self.envelope))
-        self._set_flight(u)
-        sp = self.envelope_ref.nearest(u)
-        if sp.cycle:
-            j = int(self.np_random.integers(len(sp.snapshots)))
-            self._start_history = sp.histories[j]
-            return sp.snapshots[j]
+        sp, start = episode_start(self, options)
+        if start is not None:
+            return start
         kick = float(self.np_random.uniform(*self.perturbation_range)) * (
             1.0 if self.np_random.random() < 0.5 else -1.0
         )
@@ -323,13 +326,7 @@ class FlapFlutterEnv(gym.Env):
 
     def apply_action(self, a: float) -> float:
         """The action that acts this control step: delayed, then rate-limited."""
-        if self.action_delay:
-            self._queue.append(a)
-            a = self._queue.popleft()
-        if self.action_rate_limit is not None:
-            a = float(np.clip(a, self._applied - self.action_rate_limit, self._applied + self.action_rate_limit))
-        self._applied = float(a)
-        return self._applied
+        return delayed_action(self, a)
 
     def damping_of(self, applied: float) -> float:
         """The hinge damper's coefficient (model units) for an applied action."""
@@ -346,20 +343,9 @@ class FlapFlutterEnv(gym.Env):
         return np.array(parts, dtype=float)
 
     def _push_window(self, samples) -> float:
-        w, n = self._window, self._window.size
-        m = samples.size
-        if m >= n:
-            w[:] = samples[-n:]
-            self._pos = 0
-        else:
-            end = self._pos + m
-            if end <= n:
-                w[self._pos : end] = samples
-            else:
-                w[self._pos :] = samples[: n - self._pos]
-                w[: end - n] = samples[n - self._pos :]
-            self._pos = end % n
-        return float(np.var(w)) / self.fatigue_unit
+        """Add the step's pitch samples to the last-period window; the fatigue over it."""
+        self._pos = push_samples(self._window, self._pos, samples)
+        return float(np.var(self._window)) / self.fatigue_unit
 
     def termination_cost(self) -> float:
         if self.termination_penalty is not None:
@@ -456,10 +442,7 @@ class FlapFlutterEnv(gym.Env):
         return self._gust_info(run, e, info)
 
     def noisy(self, obs):
-        if self.observation_noise > 0:
-            obs = obs + self.observation_noise * self.np_random.standard_normal(obs.shape)
-            obs = np.clip(obs, -self.observation_limit, self.observation_limit)
-        return obs.astype(np.float32)
+        return noisy_observation(self, obs)
 
     # -- Gymnasium API ------------------------------------------------------------
 
