@@ -30,6 +30,7 @@ from ..errors import AgentError
 from .envelope import DEFAULT_TRIM, DEFAULT_TRIM_WEIGHTS, SCHEDULE, EnvelopeLQR, is_envelope_env, parse_trim_lqr
 from .feedback import OBS_PER_POINT, FeedbackPolicy, neutral_action, parse_feedback
 from .learned import ALGORITHMS, ENV_ID_ATTRIBUTE, PPOPolicy, resolve_model_path
+from .lqg import EnvelopeLQG
 from .lqr import LQRPolicy, actuator_authority, parse_lqr
 from .section import SECTION_OBS, SectionFeedbackPolicy, is_section_env, section_start
 from .semi_active import DEFAULT_SWITCHING, SwitchingDamper, is_flap_env, parse_switching
@@ -40,6 +41,7 @@ __all__ = [
     "DEFAULT_TRIM_WEIGHTS",
     "SCHEDULE",
     "DEFAULT_SWITCHING",
+    "EnvelopeLQG",
     "EnvelopeLQR",
     "SwitchingDamper",
     "is_flap_env",
@@ -96,11 +98,15 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
         if not is_flap_env(env):
             raise AgentError("semi-active switches a hinge damper: it needs AirfoilFlutter-v2 (the flap)")
         return SwitchingDamper(parse_switching(arg))
-    if kind in ("lqr", "trim-lqr", "scheduled-lqr") and is_flap_env(env):
+    if kind in ("lqr", "trim-lqr", "scheduled-lqr", "trim-lqg") and is_flap_env(env):
         raise AgentError(
             f"{kind} is designed for the morphing segment's force (v1, AirfoilFlutterForcing-v2); AirfoilFlutter-v2's"
             " actuator is a hinge damper: use semi-active[:weights], constant:<v> or a learned agent"
         )
+    if kind == "trim-lqg":
+        if not is_envelope_env(env):
+            raise AgentError("trim-lqg is scheduled over the flight envelope: it needs AirfoilFlutterForcing-v2")
+        return EnvelopeLQG(env, **{"trim": DEFAULT_TRIM, **DEFAULT_TRIM_WEIGHTS, **parse_trim_lqr(arg)})
     if kind == "lqr" and is_envelope_env(env):
         return EnvelopeLQR(env, speeds=(1.1,), trim=0.0, **parse_lqr(arg))
     if kind == "scheduled-lqr":
