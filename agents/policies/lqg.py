@@ -96,7 +96,8 @@ def design_lqg(cfg, alpha_eq, dCL, dCM, dt, scales, turbulence, q_h=1.0, q_alpha
             pbh = np.vstack([lam * np.eye(n) - Ad, Cm])
             if np.linalg.matrix_rank(pbh, tol=1e-9 * max(1.0, np.abs(pbh).max())) < n:
                 raise AgentError(
-                    f"lqg: the design model's mode at |λ| = {abs(lam):.4g} is not seen by the measurement (undetectable)"
+                    f"lqg: the design model's mode at |λ| = {abs(lam):.4g} is not seen by the measurement"
+                    " (undetectable)"
                 )
     try:
         P = solve_discrete_are(Ad.T, Cm.T, Qd + 1e-14 * np.eye(n), R)
