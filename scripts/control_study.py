@@ -46,10 +46,10 @@ def _best(search: dict, env_id: str, prefix: str) -> str | None:
     return max(rows, key=lambda r: r["mean_lift_gain"])["policy"]
 
 
-def _trained(env_id: str) -> dict:
-    """PPO runs runs/v1/<id>_seed<S>/ and rl-zoo3 SAC runs runs/zoo/sac/<id>_*/, with their cost."""
+def _trained(env_id: str, root: str = "runs/v1") -> dict:
+    """PPO runs ``root``/<id>_seed<S>/ and rl-zoo3 SAC runs runs/zoo/sac/<id>_*/, with their cost."""
     out = {}
-    for run in sorted(Path("runs/v1").glob(f"{env_id}_seed*")):
+    for run in sorted(Path(root).glob(f"{env_id}_seed*")):
         if not (run / "model.zip").exists():
             continue
         summ = run / "summary.json"

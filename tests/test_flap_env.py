@@ -227,3 +227,32 @@ def test_flutter_speed_is_the_recorded_one():
     # the flutter frequency near ω_α (Theodorsen: ω_F/ω_α = 1.05 for this flap)
     (u, _, w) = min(rates, key=lambda x: abs(x[1]))
     assert 1.0 < w * u < 1.1
+
+
+def test_clipped_lqr_is_the_lqr_moment_where_a_damper_can_give_it():
+    """The clipped-optimal law sets the damper to give the LQR's hinge moment u* where u* opposes β̇
+    (c = -u*/β̇, at most c_max) and switches it off where it cannot; its LQR's gain is mostly on the
+    pitch (the moment in phase with α: on this section the clipped law destabilises the cycle,
+    docs/v2_flap_design.md records it)."""
+    from agents.policies.semi_active import ClippedLQR
+
+    env = gym.make(ID, U_ratio=1.2, gust=None)
+    pol = ClippedLQR(env, r=1.0)
+    obs, _ = env.reset(seed=0)
+    for _ in range(50):
+        a = pol(obs)
+        assert -1.0 <= a[0] <= 1.0
+        obs, *_ = env.step(a)
+    K = pol.K[:6]
+    assert abs(K[1]) > 10 * max(abs(K[0]), abs(K[2]))
+    x = obs[:6] * env.unwrapped.scales
+    w = pol.w_alpha
+    q = np.array([x[0], x[1], x[2], x[3] / w, x[4] / w, x[5] / w])
+    u = -float(pol.K @ np.concatenate([q, pol.lag]))
+    a = pol(obs)[0]
+    if u * q[5] >= 0:
+        assert a == -1.0
+    else:
+        c_bar = env.unwrapped.c_max / (pol.mass * w)
+        assert a == pytest.approx(2.0 * min(1.0, -u / q[5] / c_bar) - 1.0, abs=1e-6)
+    env.close()

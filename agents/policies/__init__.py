@@ -15,6 +15,12 @@
     semi-active[:w_h,w_alpha,w_beta,w_alpha_dot]
                           AirfoilFlutter-v2: the hinge damper on when s·β̇ > 0, s = w · the state's
                           deviations (default s = α - α_eq), else off (:mod:`.semi_active`)
+    clipped-lqr[:q_h,q_alpha,r]
+                          AirfoilFlutter-v2: clipped-optimal semi-active control, the damper set to
+                          give the hinge moment of an LQR on Jones's flap model where it can
+    trim-lqg[:trim,q_h,q_alpha,r]
+                          AirfoilFlutterForcing-v2: trim-lqr's regulator on a Kalman filter whose
+                          model holds the turbulence's shaping filter (:mod:`.lqg`)
     ppo:<path>            a stable-baselines3 PPO run folder or model .zip (sac:<path>, td3:<path>
                           for those algorithms' models, e.g. rl-zoo3 runs; :mod:`.learned`)
 
@@ -33,7 +39,7 @@ from .learned import ALGORITHMS, ENV_ID_ATTRIBUTE, PPOPolicy, resolve_model_path
 from .lqg import EnvelopeLQG
 from .lqr import LQRPolicy, actuator_authority, parse_lqr
 from .section import SECTION_OBS, SectionFeedbackPolicy, is_section_env, section_start
-from .semi_active import DEFAULT_SWITCHING, SwitchingDamper, is_flap_env, parse_switching
+from .semi_active import DEFAULT_SWITCHING, ClippedLQR, SwitchingDamper, is_flap_env, parse_switching
 
 __all__ = [
     "ALGORITHMS",
@@ -41,6 +47,7 @@ __all__ = [
     "DEFAULT_TRIM_WEIGHTS",
     "SCHEDULE",
     "DEFAULT_SWITCHING",
+    "ClippedLQR",
     "EnvelopeLQG",
     "EnvelopeLQR",
     "SwitchingDamper",
@@ -98,6 +105,8 @@ def make_policy(spec: str, env: gym.Env, seed: int | None = None):
         if not is_flap_env(env):
             raise AgentError("semi-active switches a hinge damper: it needs AirfoilFlutter-v2 (the flap)")
         return SwitchingDamper(parse_switching(arg))
+    if kind == "clipped-lqr":
+        return ClippedLQR(env, **parse_lqr(arg))
     if kind in ("lqr", "trim-lqr", "scheduled-lqr", "trim-lqg") and is_flap_env(env):
         raise AgentError(
             f"{kind} is designed for the morphing segment's force (v1, AirfoilFlutterForcing-v2); AirfoilFlutter-v2's"

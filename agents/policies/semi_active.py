@@ -65,3 +65,91 @@ class SwitchingDamper:
         s = float(self._w @ obs[_ENTRIES])
         on = s * obs[_FLAP_RATE] > 0.0
         return np.array([1.0 if on else -1.0], dtype=np.float32)
+
+
+class ClippedLQR:
+    """Clipped-optimal semi-active control (Dyke, Spencer, Sain & Carlson 1996) of the hinge damper:
+    an LQR designed on R. T. Jones's three-degree-of-freedom model of the flap section
+    (:func:`flutter_env.theory.flap.flap_state_space`: Theodorsen's apparent mass and T-functions,
+    Jones's two-lag circulatory lift; the linear pitch spring's slope at the equilibrium) at the
+    episode's speed, with the hinge moment as its input; the damper is set to give that moment
+    where it can, c = clip(-u*/β̇, 0, c_max) when u* opposes β̇, and off where it cannot (u* β̇ > 0).
+    ``bang_bang``: c_max wherever it can (the original law). J = Σ q_h ξ² + q_α (α - α_eq)² + r u²
+    in Jones's nondimensional units (ξ = h/b, u = M_β/(m b² ω_α²)), discrete over the control
+    interval. The lag states are estimated by integrating their own equations, driven by the
+    observed motion. What it ignores: the cubic spring beyond its slope, the panel model's thickness
+    and the turbulence (the design is deterministic)."""
+
+    def __init__(self, env, q_h: float = 0.0, q_alpha: float = 1.0, r: float = 1.0, bang_bang: bool = False):
+        from scipy.linalg import expm, solve_discrete_are
+
+        from flutter_env.envs.v2.config import AIR_DATA_CENTRE, AIR_DATA_SCALE
+        from flutter_env.theory.flap import flap_state_space
+
+        if not is_flap_env(env):
+            raise AgentError("clipped-lqr sets a hinge damper: it needs AirfoilFlutter-v2 (the flap)")
+        for name, v in (("q_h", q_h), ("q_alpha", q_alpha), ("r", r)):
+            if not (np.isfinite(v) and v >= 0):
+                raise AgentError(f"clipped-lqr weight {name} must be a finite number >= 0, got {v!r}")
+        if not r > 0:
+            raise AgentError(f"clipped-lqr weight r must be > 0, got {r!r}")
+        self.base = env.unwrapped
+        self._expm, self._are, self._space = expm, solve_discrete_are, flap_state_space
+        self._air = (AIR_DATA_CENTRE, AIR_DATA_SCALE)
+        self.weights = (float(q_h), float(q_alpha), float(r))
+        self.bang_bang = bool(bang_bang)
+        self.U = None
+        self.lag = np.zeros(2)
+
+    def _design(self, U: float) -> None:
+        import dataclasses
+
+        base = self.base
+        system = base.system
+        sec = system.section
+        V = U * base.flutter_speed
+        alpha_eq = float(base.envelope_ref.equilibrium(U)["q_eq"][1])
+        d = alpha_eq - sec.alpha0
+        slope = 1.0 + 3.0 * sec.beta_alpha * d * d
+        linear = dataclasses.replace(system, section=dataclasses.replace(sec, beta_alpha=0.0, freeplay=0.0))
+        ss = self._space(linear, V)
+        A = np.array(ss.A) + np.outer(ss.pitch_spring_column, np.eye(8)[1]) * (slope - 1.0)
+        B = np.array(ss.B)[:, 0]
+        w_alpha = 1.0 / (1.0 * V)  # ω_α = U∞/(b U*) with U∞ = b = 1
+        dtau = base.substeps * 0.1 * w_alpha
+        n = 8
+        M = np.zeros((n + 1, n + 1))
+        M[:n, :n], M[:n, n] = A * dtau, B * dtau
+        E = self._expm(M)
+        Ad, Bd = E[:n, :n], E[:n, n : n + 1]
+        q_h, q_a, r = self.weights
+        Q = np.diag([q_h, q_a, 0, 0, 0, 0, 0, 0]) + 1e-9 * np.eye(n)
+        P = self._are(Ad, Bd, Q, np.array([[r]]))
+        self.K = np.linalg.solve(r + Bd.T @ P @ Bd, Bd.T @ P @ Ad)[0]
+        self.A_lag, self.B_lag = A[6:8, 6:8], A[6:8, 0:6]
+        self.Phi = self._expm(self.A_lag * dtau)
+        self.Gam = np.linalg.solve(self.A_lag, self.Phi - np.eye(2))
+        self.w_alpha, self.U = w_alpha, U
+        self.mass = sec.mass(1.0, 1.0)
+        self.lag = np.zeros(2)
+
+    def __call__(self, obs) -> np.ndarray:
+        o = np.asarray(obs, dtype=float)
+        c0, cs = self._air
+        U = round(c0 + cs * o[6], 9)
+        if self.U != U:
+            self._design(U)
+        base, w = self.base, self.w_alpha
+        x = o[:6] * base.scales  # (h, α, β) deviations and their rates per time unit
+        q = np.array([x[0], x[1], x[2], x[3] / w, x[4] / w, x[5] / w])  # Jones's ξ = h/b, rates in τ
+        u = -float(self.K @ np.concatenate([q, self.lag]))
+        self.lag = self.Phi @ self.lag + self.Gam @ (self.B_lag @ q)
+        bd = q[5]
+        c_max = base.c_max / (self.mass * w)  # the damper's c̄ = c/(m b² ω_α)
+        if u * bd >= 0.0 or bd == 0.0:
+            frac = 0.0
+        elif self.bang_bang:
+            frac = 1.0
+        else:
+            frac = min(1.0, (-u / bd) / c_max)
+        return np.array([2.0 * frac - 1.0], dtype=np.float32)
