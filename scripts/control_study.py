@@ -62,8 +62,20 @@ def _trained(env_id: str, root: str = "runs/v1") -> dict:
     for run in sorted(Path("runs/zoo/sac").glob(f"{env_id}_*")):
         model = run / f"{env_id}.zip"
         if model.exists():
-            out[f"sac:{model}"] = {"label": f"SAC (zoo run {run.name.split('_')[-1]})", **_zoo_cost(run)}
+            seed = _zoo_seed(run / env_id / "args.yml")
+            label = f"SAC seed {seed}" if seed is not None else f"SAC (zoo run {run.name.split('_')[-1]})"
+            out[f"sac:{model}"] = {"label": label, **_zoo_cost(run)}
     return out
+
+
+def _zoo_seed(args_yml: Path):
+    """The seed an rl-zoo3 run recorded in its args.yml (None if absent)."""
+    from agents.policies.learned import _zoo_yaml
+
+    if not args_yml.exists():
+        return None
+    data = _zoo_yaml(args_yml.read_text()) or {}
+    return data.get("seed") if isinstance(data, dict) else None
 
 
 def _zoo_cost(run: Path) -> dict:

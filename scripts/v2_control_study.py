@@ -14,7 +14,8 @@ its cut against uncontrolled per U band, the actuator energy, terminations, trai
 steps; the paired difference (scipy.stats.ttest_rel's interval) of every learned agent against
 every classical one.
 
-Generalisation (--no-generalisation skips it): every policy on the first 30 protocol seeds at
+Generalisation (--no-generalisation skips it): every classical policy and each learned algorithm's
+best seed on the protocol, on the first 20 protocol seeds at
 U/U_F = 0.9 and 1.5 (beyond the envelope), with the turbulence at 0x, 2x and 3x its default
 intensity, and with an actuator delay of one control step.
 
@@ -68,6 +69,8 @@ GENERALISATION = {
     "action delay 1": {"action_delay": 1},
 }
 CACHE = ROOT / "runs" / "v2_study"
+#: episodes per policy and case of the generalisation table (the protocol's first seeds)
+GENERALISATION_EPISODES = 20
 
 
 def log(msg):
@@ -224,6 +227,17 @@ def spillover(env_id: str, spec: str, seeds=(10000, 10001, 10002)) -> dict:
     return {"action": float(np.mean(act)), "segment": float(np.mean(seg)), "seeds": list(seeds)}
 
 
+def generalised(rows: dict) -> list:
+    """The policies of the generalisation table: every classical one and, per learned algorithm, its
+    best seed on the protocol."""
+    out = [s for s in rows if not s.startswith(("ppo:", "sac:"))]
+    for algo in ("ppo:", "sac:"):
+        seeds = [s for s in rows if s.startswith(algo)]
+        if seeds:
+            out.append(max(seeds, key=lambda s: rows[s]["reward"]))
+    return out
+
+
 def main(argv=None) -> int:
     from flutter_env.analysis import paired_ci95
     from flutter_env.envs.v2.config import EVALUATION_EPISODES, EVALUATION_SEED
@@ -234,7 +248,19 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="8 episodes, no generalisation (a smoke run)")
     ap.add_argument("--no-generalisation", action="store_true")
     ap.add_argument("--ids", nargs="+", default=list(IDS))
+    ap.add_argument("--summary", action="store_true", help="print the README's compact tables from the results")
+    ap.add_argument("--figures-only", action="store_true", help="redraw the figures and the page from results.json")
     args = ap.parse_args(argv)
+    if args.figures_only:
+        res = json.loads((Path(args.out) / "results.json").read_text())
+        figures(Path(args.out), res)
+        (ROOT / "docs" / "v2_control_study.md").write_text(page(res))
+        return 0
+    if args.summary:
+        res = json.loads((Path(args.out) / "results.json").read_text())
+        for env_id in res["ids"]:
+            print(compact_table(res, env_id) + "\n")
+        return 0
     n = 8 if args.quick else args.episodes
     seeds = range(EVALUATION_SEED, EVALUATION_SEED + n)
     t0 = time.perf_counter()
@@ -246,6 +272,8 @@ def main(argv=None) -> int:
         pols = dict(CLASSICAL[env_id])
         trained = _trained(env_id, root="runs/v2")
         for spec, info in trained.items():
+            if spec.startswith("ppo:"):
+                info["label"] = "PPO seed " + spec.rsplit("_seed", 1)[-1]
             pols[spec] = info["label"]
         recs = {spec: episodes(env_id, spec, seeds, {}) for spec in pols}
         base_rms = [flutter_band_rms(x, ref["omega"](x["U_ratio"]), ref["dt"]) for x in recs["uncontrolled"]]
@@ -266,11 +294,11 @@ def main(argv=None) -> int:
                 paired[f"{a} - {b}"] = {"mean": d.mean, "ci95": d.half_width}
         gen = {}
         if not (args.no_generalisation or args.quick):
-            gseeds = range(EVALUATION_SEED, EVALUATION_SEED + 30)
+            gseeds = range(EVALUATION_SEED, EVALUATION_SEED + GENERALISATION_EPISODES)
             for case, kw in GENERALISATION.items():
                 kwargs = env_kwargs(env_id, kw)
                 gen[case] = {}
-                for spec in pols:
+                for spec in generalised(rows):
                     g = episodes(env_id, spec, gseeds, kwargs)
                     r = np.array([x["mean_reward"] for x in g])
                     gen[case][spec] = {
@@ -342,7 +370,8 @@ def figures(out: Path, res: dict) -> None:
             f = run / "evaluations.npz"
             if f.exists():
                 d = np.load(f)
-                ax.plot(d["timesteps"], d["results"].mean(axis=1) / 400, "s--", ms=3, label=f"SAC {run.name[-1]}")
+                name = f"SAC run {run.name.split('_')[-1]}"
+                ax.plot(d["timesteps"], d["results"].mean(axis=1) / 400, "s--", ms=3, label=name)
         for spec, s in res["ids"][env_id]["rows"].items():
             if spec in ("trim-lqr", "semi-active", "constant:1"):
                 ax.axhline(s["reward"], color="0.5", lw=0.8, ls=":")
@@ -359,10 +388,13 @@ def figures(out: Path, res: dict) -> None:
     time_histories(out, res)
 
 
-def time_histories(out: Path, res: dict) -> None:
-    """Uncontrolled, the best classical and the best learned agent on the same start and turbulence
-    (the protocol's first seed at or above U/U_F 1.3)."""
+def time_histories(out: Path, res: dict, seed: int = 10004) -> None:
+    """Uncontrolled, trim + LQR, trim + LQG (forcing) or the on-off law (damping), and the best
+    learned agent on the same start and turbulence: protocol seed ``seed`` (10004 flies at
+    U/U_F = 1.336, the protocol's first seed above 1.3)."""
     import matplotlib.pyplot as plt
+
+    from agents.evaluate import run_episodes_batched
 
     ids = list(res["ids"])
     fig, axes = plt.subplots(len(ids), 1, figsize=(10, 3.2 * len(ids)), squeeze=False)
@@ -370,26 +402,47 @@ def time_histories(out: Path, res: dict) -> None:
         rows = res["ids"][env_id]["rows"]
         learned = [s for s in rows if s.startswith(("ppo:", "sac:"))]
         classical = [s for s in rows if s not in learned and s != "uncontrolled"]
-        picks = ["uncontrolled", max(classical, key=lambda s: rows[s]["reward"])]
-        if "trim-lqg" in rows and "trim-lqg" not in picks:
-            picks.append("trim-lqg")
+        picks = ["uncontrolled"] + [p for p in ("trim-lqr", "trim-lqg") if p in rows]
+        best = max(classical, key=lambda s: rows[s]["reward"])
+        if best not in picks:
+            picks.append(best)
         if learned:
             picks.append(max(learned, key=lambda s: rows[s]["reward"]))
-        seeds = range(res["seeds"][0], res["seeds"][1] + 1)
         for i, spec in enumerate(picks):
-            recs = episodes(env_id, spec, seeds, {})
-            j = next((k for k, x in enumerate(recs) if x["U_ratio"] >= 1.3), 0)
-            h = recs[j]["history"]
+            rec = run_episodes_batched(env_id, spec, [seed], {}, keep_history=True)[0]
+            h = rec["history"]
             ax.plot(h["time"], np.degrees(h["displacement"]), color=f"C{i}", lw=0.9, label=rows[spec]["label"])
-        ax.set_title(
-            f"{env_id}: seed {recs[j]['seed']}, U/U_F = {recs[j]['U_ratio']:.3f}, default turbulence", fontsize=9
-        )
+        ax.set_title(f"{env_id}: seed {seed}, U/U_F = {rec['U_ratio']:.3f}, default turbulence", fontsize=9)
         ax.set_xlabel("time (b/U∞)")
         ax.set_ylabel("pitch α (deg)")
         ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(out / "time_histories.png", dpi=110)
     plt.close(fig)
+
+
+def compact_table(res: dict, env_id: str) -> str:
+    """The README's table of one id: reward, its paired difference from the best classical policy,
+    ΔC_L, fatigue, the smallest flutter-band cut over the bands, actuator energy, training cost."""
+    rows = res["ids"][env_id]["rows"]
+    paired = res["ids"][env_id]["paired"]
+    classical = [s for s in rows if not s.startswith(("ppo:", "sac:"))]
+    best = max(classical, key=lambda s: rows[s]["reward"])
+    L = [
+        f"| policy | reward ± 95 % CI | − {rows[best]['label']} (paired) | ΔC_L | fatigue | band RMS cut (worst band) "
+        "| actuator energy | training |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for spec, s in rows.items():
+        cuts = [b.get("cut_pct") for b in s["band_rms_deg"].values() if "cut_pct" in b]
+        d = paired.get(f"{spec} - {best}")
+        diff = f"{_f(d['mean'])} ± {d['ci95']:.4f}" if d else ("—" if spec == best else "")
+        train = f"{s['train_seconds'] / 60:.0f} min" if s.get("train_seconds") else "—"
+        L.append(
+            f"| {s['label']} | {_f(s['reward'])} ± {s['reward_ci95']:.4f} | {diff} | {_f(s['lift_gain'])} | "
+            f"{s['fatigue']:.3f} | {(f'{min(cuts):.0f} %') if cuts else '—'} | {s['actuator_energy']:.3g} | {train} |"
+        )
+    return "\n".join(L)
 
 
 def _f(x, fmt="+.4f"):
@@ -471,12 +524,15 @@ def page(res: dict) -> str:
                 add(f"| {rows[p]['label']} | {100 * v['action']:.2f} % | {100 * v['segment']:.2f} % |")
             add("")
         if d["generalisation"]:
-            add("Generalisation (30 episodes, seeds from the protocol's first; mean reward per step, terminations):")
+            add(
+                f"Generalisation ({GENERALISATION_EPISODES} episodes, seeds from the protocol's first; mean reward per "
+                "step, terminations):"
+            )
             add("")
             cases = list(d["generalisation"])
             add("| policy | " + " | ".join(cases) + " |")
             add("|---|" + "---|" * len(cases))
-            for spec in rows:
+            for spec in d["generalisation"][cases[0]]:
                 cells = []
                 for c in cases:
                     g = d["generalisation"][c][spec]

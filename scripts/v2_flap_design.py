@@ -262,6 +262,7 @@ def main(argv=None) -> int:
         if sigma > 0:
             over = run("uncontrolled", range(n_sweep), gust_options={"intensity": sigma})
             row["pitch_limit_ends"] = int(sum(r["termination_reason"] == "pitch_limit" for r in over))
+            row["observation_limit_ends"] = int(sum(r["termination_reason"] == "observation_limit" for r in over))
             row["episodes"] = len(over)
         sweep.append(row)
     for row in sweep:
@@ -483,16 +484,18 @@ def page(res) -> str:
     add("## 4. Turbulence (uncontrolled)")
     add("")
     add(
-        "The p90 over seeds 0-49 of the episode's pitch amplitude at U/U_F = 1.1 and the pitch-limit ends over the "
-        "envelope (L = 10 b; the default, σ_w/U∞ = 0.02, is twice the forcing id's: at its 0.01 the p90 rises "
+        "The p90 over seeds 0-49 of the episode's pitch amplitude at U/U_F = 1.1 and the episodes over the "
+        "envelope that ended (on the pitch limit, on the observation box: the gust shakes the flap's rate past "
+        "it); L = 10 b; the default, σ_w/U∞ = 0.02, is twice the forcing id's: at its 0.01 the p90 rises "
         "by less than the 10 % the v2 issue asks):"
     )
     add("")
-    add("| σ_w/U∞ | p90 at 1.1 | ratio to still air | pitch-limit ends |")
-    add("|---|---|---|---|")
+    add("| σ_w/U∞ | p90 at 1.1 | ratio to still air | pitch-limit ends | observation-box ends |")
+    add("|---|---|---|---|---|")
     for r in res["turbulence"]:
         ends = f"{r['pitch_limit_ends']}/{r['episodes']}" if "episodes" in r else "-"
-        add(f"| {r['intensity']:g} | {r['p90_pitch_amplitude_deg']:.3f}° | ×{r['p90_ratio']:.3f} | {ends} |")
+        box = f"{r['observation_limit_ends']}/{r['episodes']}" if "observation_limit_ends" in r else "-"
+        add(f"| {r['intensity']:g} | {r['p90_pitch_amplitude_deg']:.3f}° | ×{r['p90_ratio']:.3f} | {ends} | {box} |")
     add("")
     add("## 5. The observation box")
     add("")

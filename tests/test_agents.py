@@ -560,3 +560,27 @@ def test_pretrained_agent_reproduces_its_evaluation(env_id):
         # compiled one: up to 2e-12). 1e-9 is 20x the largest: any change that moves an
         # episode's mean lift by more than 1e-9 of L0 still fails here.
         assert mine["mean_lift_gain"] == pytest.approx(theirs["mean_lift_gain"], rel=0, abs=1e-9)
+
+
+V2_SHIPPED = [
+    ("AirfoilFlutterForcing-v2", "ppo", "AirfoilFlutterForcing-v2"),
+    ("AirfoilFlutterForcing-v2", "sac", "AirfoilFlutterForcing-v2-sac"),
+    ("AirfoilFlutter-v2", "ppo", "AirfoilFlutter-v2"),
+    ("AirfoilFlutter-v2", "sac", "AirfoilFlutter-v2-sac"),
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("env_id, algo, folder", V2_SHIPPED, ids=[f for _, _, f in V2_SHIPPED])
+def test_pretrained_v2_agent_reproduces_its_protocol_evaluation(env_id, algo, folder):
+    """The v2 agents shipped by scripts/ship_v2_agents.py: their first two protocol episodes again.
+    The reward adds the fatigue (a variance of O(0.1) rad samples) to the lift gain: the same
+    rounding argument as above, bound 1e-9."""
+    path = PRETRAINED / folder
+    recorded = json.loads((path / "evaluation.json").read_text())
+    assert recorded["env_id"] == env_id and recorded["episodes"] == 100 and recorded["seed"] == 10000
+    got = ev.evaluate(env_id, f"{algo}:{path}", episodes=2, seed=recorded["seed"], verbose=False)
+    for mine, theirs in zip(got["records"], recorded["records"][:2], strict=True):
+        assert mine["seed"] == theirs["seed"] and mine["length"] == theirs["length"]
+        assert mine["mean_reward"] == pytest.approx(theirs["mean_reward"], rel=0, abs=1e-9)
+        assert mine["mean_fatigue"] == pytest.approx(theirs["mean_fatigue"], rel=0, abs=1e-9)

@@ -203,12 +203,15 @@ def test_bad_arguments_name_themselves(kwargs, match):
         gym.make(ID, **kwargs)
 
 
-def test_turbulence_beyond_the_measured_range_warns():
-    with pytest.warns(UserWarning, match="not measured"):
-        gym.make(ID, gust_options={"intensity": 0.1}).close()
+def test_strong_turbulence_warns_with_the_measured_rates():
+    with pytest.warns(UserWarning, match="21 of 50 at 0.06.*observation_limit"):
+        gym.make(ID, gust_options={"intensity": 0.04}).close()
+    from flutter_env.envs.v2.config import intensity_warning
+
+    assert "not measured" in intensity_warning(0.5, {0.01: (0, 50)}, 0.01, "the page")  # (beyond every rate)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        gym.make(ID, gust_options={"intensity": 0.08}).close()  # (measured: no pitch-limit end in 50)
+        gym.make(ID).close()  # (the default, 0.02: no episode of 50 ended)
 
 
 def test_policies_refuse_the_wrong_actuator(env):

@@ -98,21 +98,26 @@ def check_envelope(envelope) -> tuple[float, float]:
 
 
 def intensity_warning(
-    intensity: float, ends: dict = PITCH_LIMIT_ENDS, quiet: float = QUIET_INTENSITY, page: str = "docs/v2_design.md"
+    intensity: float,
+    ends: dict = PITCH_LIMIT_ENDS,
+    quiet: float = QUIET_INTENSITY,
+    page: str = "docs/v2_design.md",
+    what: str = "left the pitch limit",
+    reason: str = "pitch_limit",
 ) -> str | None:
     """The warning for a turbulence intensity above ``quiet``, with the measured rates ``ends``
-    (intensity: (episodes that left the pitch limit, episodes); by default the forcing id's)."""
+    (intensity: (episodes that ``what``, episodes); by default the forcing id's pitch-limit ends)."""
     if intensity <= quiet:
         return None
     rates = ", ".join(f"{n} of {m} at {s:g}" for s, (n, m) in ends.items() if s > quiet)
     above = (
-        f" and in {rates} (von Kármán, {page}); many episodes will end on pitch_limit"
+        f" and in {rates} (von Kármán, {page}); many episodes will end on {reason}"
         if rates
-        else f" (von Kármán, {page}); larger intensities were not measured: episodes may end on pitch_limit"
+        else f" (von Kármán, {page}); larger intensities were not measured: episodes may end on {reason}"
     )
     return (
         f"gust_options intensity = {intensity:g} is above {quiet:g}: measured over the default envelope,"
-        f" the uncontrolled section left the pitch limit in none of 50 episodes up to {quiet:g}" + above
+        f" the uncontrolled section {what} in none of 50 episodes up to {quiet:g}" + above
     )
 
 

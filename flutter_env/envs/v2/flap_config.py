@@ -29,9 +29,9 @@ from ..v1.config import DEFAULT_ALPHA0, DEFAULT_BETA
 __all__ = [
     "DEFAULT_C_MAX_FRACTION",
     "FLAP",
-    "FLAP_PITCH_LIMIT_ENDS",
     "FLAP_QUIET_INTENSITY",
     "FLAP_TURBULENCE",
+    "FLAP_TURBULENCE_ENDS",
     "FLAP_FLUTTER_SPEED",
     "flap_model",
     "flap_system",
@@ -54,11 +54,11 @@ WAKE = {"wake_slots": 200, "far_wake": "exponential"}  # 20 b of explicit wake, 
 #: still air, short of the v2 issue's 10 % (its faster cycle, ω_F b/U∞ ≈ 0.38 against 0.11, sits
 #: where the von Kármán spectrum of L = 10 b has less power); at 0.02, by 13 % (docs/v2_flap_design.md).
 FLAP_TURBULENCE = {"intensity": 0.02, "scale_length": 10.0}
-#: Uncontrolled episodes over the default envelope that left the pitch limit, by intensity (50 each,
-#: docs/v2_flap_design.md: none up to 0.08, the largest measured), and the intensity above which
-#: the env warns.
-FLAP_PITCH_LIMIT_ENDS = {0.005: (0, 50), 0.01: (0, 50), 0.02: (0, 50), 0.04: (0, 50), 0.06: (0, 50), 0.08: (0, 50)}
-FLAP_QUIET_INTENSITY = 0.08
+#: Uncontrolled episodes over the default envelope that ended, by intensity (50 each, seeds 0-49,
+#: docs/v2_flap_design.md): none up to 0.02; above it on the observation box (the gust shakes the
+#: flap's rate past it), none on the pitch limit. Above the quiet intensity the env warns with them.
+FLAP_TURBULENCE_ENDS = {0.005: (0, 50), 0.01: (0, 50), 0.02: (0, 50), 0.04: (3, 50), 0.06: (21, 50), 0.08: (38, 50)}
+FLAP_QUIET_INTENSITY = 0.02
 #: Control interval in substeps: 0.5 time units, about 36 control steps per flutter period at 1.1 U_F.
 DEFAULT_SUBSTEPS = 5
 #: U_F/(b ω_α) of this configuration (the flap on its structural damping, no hinge damper): the

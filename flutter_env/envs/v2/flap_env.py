@@ -43,9 +43,9 @@ from .flap_config import (
     DEFAULT_SUBSTEPS,
     DT,
     FLAP_FLUTTER_SPEED,
-    FLAP_PITCH_LIMIT_ENDS,
     FLAP_QUIET_INTENSITY,
     FLAP_TURBULENCE,
+    FLAP_TURBULENCE_ENDS,
     N_PANELS,
     flap_system,
 )
@@ -98,8 +98,10 @@ class FlapFlutterEnv(gym.Env):
     per control step; ΔC_L the step's mean lift over the static equilibrium's at the episode's
     speed; fatigue = ⟨(α - ᾱ)²⟩/(A_F²/2) over the last flutter period (the nominal cycle's at
     U/U_F = 1.1, 16.4 time units), A_F = 4.5°; effort = ((a + 1)/2)² = (c/c_max)²; w_f = 0.17,
-    w_e = 0 (the forcing id's weights: one scale across the v2 tasks). A damper cannot trim, so
-    ΔC_L stays within ±0.01: the task is the fatigue. The termination cost (default): the
+    w_e = 0 (the forcing id's weights: one scale across the v2 tasks). Held at any setting, a damper
+    cannot trim (the classical laws leave ΔC_L within ±0.013), but a law that resists the flap's
+    swing one way and not the other rectifies it into a mean deflection, and so into lift (the
+    learned agents gain +0.04 to +0.05 that way: docs/v2_control_study.md). The termination cost (default): the
     registered episode's remaining steps times w_f times the largest fatigue inside the pitch
     limit, so ending never pays.
 
@@ -220,9 +222,11 @@ class FlapFlutterEnv(gym.Env):
         if gust in ("dryden", "von_karman"):
             why = intensity_warning(
                 float(self.gust_parameters["intensity"]),
-                FLAP_PITCH_LIMIT_ENDS,
+                FLAP_TURBULENCE_ENDS,
                 FLAP_QUIET_INTENSITY,
                 "docs/v2_flap_design.md",
+                what="ended (on the observation box; none left the pitch limit)",
+                reason="observation_limit",
             )
             if why is not None:
                 warnings.warn(why, UserWarning, stacklevel=2)
