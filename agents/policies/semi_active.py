@@ -13,9 +13,14 @@ are searched there on seeds disjoint from the evaluation's).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import expm, solve_discrete_are
+
+from flutter_env.envs.v2.config import AIR_DATA_CENTRE, AIR_DATA_SCALE
+from flutter_env.theory.flap import flap_state_space
 
 from ..errors import AgentError
 
@@ -81,11 +86,6 @@ class ClippedLQR:
     and the turbulence (the design is deterministic)."""
 
     def __init__(self, env, q_h: float = 0.0, q_alpha: float = 1.0, r: float = 1.0, bang_bang: bool = False):
-        from scipy.linalg import expm, solve_discrete_are
-
-        from flutter_env.envs.v2.config import AIR_DATA_CENTRE, AIR_DATA_SCALE
-        from flutter_env.theory.flap import flap_state_space
-
         if not is_flap_env(env):
             raise AgentError("clipped-lqr sets a hinge damper: it needs AirfoilFlutter-v2 (the flap)")
         for name, v in (("q_h", q_h), ("q_alpha", q_alpha), ("r", r)):
@@ -94,16 +94,12 @@ class ClippedLQR:
         if not r > 0:
             raise AgentError(f"clipped-lqr weight r must be > 0, got {r!r}")
         self.base = env.unwrapped
-        self._expm, self._are, self._space = expm, solve_discrete_are, flap_state_space
-        self._air = (AIR_DATA_CENTRE, AIR_DATA_SCALE)
         self.weights = (float(q_h), float(q_alpha), float(r))
         self.bang_bang = bool(bang_bang)
         self.U = None
         self.lag = np.zeros(2)
 
     def _design(self, U: float) -> None:
-        import dataclasses
-
         base = self.base
         system = base.system
         sec = system.section
@@ -112,22 +108,22 @@ class ClippedLQR:
         d = alpha_eq - sec.alpha0
         slope = 1.0 + 3.0 * sec.beta_alpha * d * d
         linear = dataclasses.replace(system, section=dataclasses.replace(sec, beta_alpha=0.0, freeplay=0.0))
-        ss = self._space(linear, V)
+        ss = flap_state_space(linear, V)
         A = np.array(ss.A) + np.outer(ss.pitch_spring_column, np.eye(8)[1]) * (slope - 1.0)
         B = np.array(ss.B)[:, 0]
-        w_alpha = 1.0 / (1.0 * V)  # ω_α = U∞/(b U*) with U∞ = b = 1
+        w_alpha = 1.0 / V  # ω_α = U∞/(b U*) with U∞ = b = 1
         dtau = base.substeps * 0.1 * w_alpha
         n = 8
         M = np.zeros((n + 1, n + 1))
         M[:n, :n], M[:n, n] = A * dtau, B * dtau
-        E = self._expm(M)
+        E = expm(M)
         Ad, Bd = E[:n, :n], E[:n, n : n + 1]
         q_h, q_a, r = self.weights
         Q = np.diag([q_h, q_a, 0, 0, 0, 0, 0, 0]) + 1e-9 * np.eye(n)
-        P = self._are(Ad, Bd, Q, np.array([[r]]))
+        P = solve_discrete_are(Ad, Bd, Q, np.array([[r]]))
         self.K = np.linalg.solve(r + Bd.T @ P @ Bd, Bd.T @ P @ Ad)[0]
         self.A_lag, self.B_lag = A[6:8, 6:8], A[6:8, 0:6]
-        self.Phi = self._expm(self.A_lag * dtau)
+        self.Phi = expm(self.A_lag * dtau)
         self.Gam = np.linalg.solve(self.A_lag, self.Phi - np.eye(2))
         self.w_alpha, self.U = w_alpha, U
         self.mass = sec.mass(1.0, 1.0)
@@ -135,8 +131,7 @@ class ClippedLQR:
 
     def __call__(self, obs) -> np.ndarray:
         o = np.asarray(obs, dtype=float)
-        c0, cs = self._air
-        U = round(c0 + cs * o[6], 9)
+        U = round(AIR_DATA_CENTRE + AIR_DATA_SCALE * o[6], 9)
         if self.U != U:
             self._design(U)
         base, w = self.base, self.w_alpha
